@@ -1,0 +1,1 @@
+vehicles_module(arbiters vehicles::core)

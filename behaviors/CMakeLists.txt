@@ -1,0 +1,1 @@
+vehicles_module(behaviors vehicles::core)

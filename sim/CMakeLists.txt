@@ -1,0 +1,1 @@
+vehicles_module(sim vehicles::core vehicles::behaviors vehicles::arbiters)
