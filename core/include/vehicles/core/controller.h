@@ -1,0 +1,63 @@
+// A controller: named behaviours (and named arbiters) plus a root arbiter, built from JSON.
+// Each tick every node on the active path is evaluated once; the root's result is the command.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vehicles/core/registry.h"
+
+namespace vehicles {
+
+// What a controller decided in one tick.
+struct Decision {
+  WheelCommand command;     // clamped to [-1, 1]
+  double activation = 0.0;  // the root's activation; 0: nothing active, the robot stops
+  std::vector<Contribution> contributions;  // arbitration trace: every evaluated behaviour
+  std::string winner;                       // behaviour with the largest share, "" if none
+  std::vector<OutgoingMessage> outbox;      // messages to send this tick
+  std::vector<StateChange> state_changes;   // state-machine transitions this tick
+};
+
+class Controller {
+ public:
+  // Builds a controller from {"behaviors": {name: node, ...}, "arbiter": entry}. where is the
+  // object's JSON pointer in its file (for messages); file names the file ("" for inline).
+  // Throws ConfigError with the file set.
+  static Controller fromJson(const Json& config, const Registry& registry,
+                             const std::string& file = "",
+                             const JsonPointer& where = JsonPointer());
+
+  Controller(Controller&&) noexcept;
+  Controller& operator=(Controller&&) noexcept;
+  ~Controller();
+
+  Decision step(const Percept& percept);
+  void reset();
+
+  // Current state of every state machine, "name=state" joined by ", " (just "state" when there
+  // is one); "" when there is none.
+  std::string state() const;
+  // Sensor groups any node reads, sorted.
+  std::vector<std::string> sensorGroups() const;
+  // Names of all nodes: named ones first (sorted), then inline ones (named by JSON pointer) in
+  // the order they were built, each arbiter before its inline inputs.
+  std::vector<std::string> nodeNames() const;
+  const Memory& memory() const;
+
+ private:
+  struct Impl;
+  explicit Controller(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Reads and parses a JSON file; ConfigError naming the file and line:column on a syntax error.
+Json loadJsonFile(const std::string& path);
+
+// Builds a controller from a document that is either a vehicle ({"controller": {...}, optional
+// "robot", "name", "description", "$schema"}) or a bare controller ({"behaviors", "arbiter"}).
+Controller controllerFromDocument(const Json& document, const Registry& registry,
+                                  const std::string& file);
+
+}  // namespace vehicles

@@ -1,0 +1,158 @@
+// The registry maps a JSON "type" to a constructor and describes each type's parameters
+// (name, type, default, allowed range, one-line doc). The same description drives parsing
+// (with unknown-key and range checks), `vehicles list` and `vehicles schema`.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vehicles/core/arbiter.h"
+#include "vehicles/core/behavior.h"
+
+namespace vehicles {
+
+using Json = nlohmann::json;
+using JsonPointer = nlohmann::json::json_pointer;
+
+enum class ParamType {
+  Number,   // finite double within [min, max]
+  Integer,  // integer within [min, max]
+  Boolean,
+  String,      // any string
+  Enum,        // one of choices
+  NumberList,  // array of finite numbers, each within [min, max]
+  Matrix,      // array of `rows` arrays of finite numbers (rows == 0: any), each within [min, max]
+  Json,        // checked by the type's factory; `schema` gives its JSON Schema
+};
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Number;
+  Json default_value;     // null with optional == false: the parameter is required
+  bool optional = false;  // may be absent with no default
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  std::vector<std::string> choices;  // Enum
+  std::size_t rows = 0;              // Matrix
+  std::string doc;                   // one line, with units
+  Json schema;                       // Json: the JSON Schema of the value
+
+  bool required() const { return default_value.is_null() && !optional; }
+};
+
+// Helpers to declare parameters tersely.
+namespace param {
+ParamSpec number(std::string name, double def, double min, double max, std::string doc);
+ParamSpec integer(std::string name, long long def, double min, double max, std::string doc);
+ParamSpec boolean(std::string name, bool def, std::string doc);
+ParamSpec string(std::string name, Json def, std::string doc);  // def null: required
+ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices,
+                 std::string doc);
+ParamSpec numbers(std::string name, Json def, double min, double max, std::string doc);
+ParamSpec matrix(std::string name, std::size_t rows, double min, double max, std::string doc);
+ParamSpec json(std::string name, Json def, Json schema, std::string doc);  // def null: required
+}  // namespace param
+
+struct TypeInfo;
+
+// The validated parameters of one node: every declared parameter is present (given or default)
+// unless it is optional and absent. Getters throw std::logic_error for undeclared names.
+class Params {
+ public:
+  Params(const TypeInfo& type, Json values, JsonPointer where, std::string node_name);
+
+  bool has(std::string_view name) const;
+  double number(std::string_view name) const;
+  long long integer(std::string_view name) const;
+  bool boolean(std::string_view name) const;
+  std::string string(std::string_view name) const;
+  std::vector<double> numbers(std::string_view name) const;
+  std::vector<std::vector<double>> matrix(std::string_view name) const;
+  const Json& json(std::string_view name) const;
+
+  // JSON pointer of a parameter (for errors raised by factories) and of the node itself.
+  JsonPointer at(std::string_view name) const;
+  const JsonPointer& where() const { return where_; }
+  // The node's name inside its controller (its key, or its JSON pointer when inline).
+  const std::string& nodeName() const { return node_name_; }
+  const TypeInfo& type() const { return *type_; }
+
+ private:
+  const Json& get(std::string_view name) const;
+  const TypeInfo* type_;
+  Json values_;
+  JsonPointer where_;
+  std::string node_name_;
+};
+
+// Services an arbiter's factory uses to wire its inputs.
+class BuildContext {
+ public:
+  virtual ~BuildContext() = default;
+  // An input entry: a node name (string), an inline node object ({"type": ...}), or
+  // {"use": name-or-inline-node, "weight": w, "threshold": t}.
+  virtual Input input(const Json& entry, const JsonPointer& where) = 0;
+};
+
+enum class NodeKind { Behavior, Arbiter };
+
+using BehaviorFactory = std::function<std::unique_ptr<Behavior>(const Params&)>;
+using ArbiterFactory = std::function<std::unique_ptr<Arbiter>(const Params&, BuildContext&)>;
+
+struct TypeInfo {
+  std::string name;
+  NodeKind kind = NodeKind::Behavior;
+  std::string doc;  // one line
+  std::vector<ParamSpec> params;
+  BehaviorFactory make_behavior;  // set for behaviours
+  ArbiterFactory make_arbiter;    // set for arbiters
+
+  const ParamSpec* param(std::string_view name) const;
+};
+
+class Registry {
+ public:
+  // Registers a type; throws std::logic_error on a duplicate name, a missing factory or a
+  // parameter named like a reserved key ("type", "doc").
+  void add(TypeInfo type);
+
+  const TypeInfo* find(std::string_view name) const;
+  // Sorted by name.
+  const std::map<std::string, TypeInfo, std::less<>>& types() const { return types_; }
+
+  // Validates a node object (its "type", unknown keys, every parameter's type and range) and
+  // fills in defaults. Throws ConfigError without a file name.
+  Params validate(const Json& node, const JsonPointer& where, const std::string& node_name) const;
+
+  // The JSON Schema (draft-07) of every document kind this registry can build.
+  Json schema() const;
+
+ private:
+  std::map<std::string, TypeInfo, std::less<>> types_;
+};
+
+// Keys every node object may carry besides its parameters.
+inline constexpr std::string_view kTypeKey = "type";
+inline constexpr std::string_view kDocKey = "doc";
+
+// Throws ConfigError naming the first key of object (at where) not in allowed, with the closest
+// allowed key suggested. `what` names the object for the message ("a state", "a transition").
+void rejectUnknownKeys(const Json& object, const JsonPointer& where,
+                       const std::vector<std::string>& allowed, const std::string& what);
+
+// Checks that value is an object; ConfigError otherwise.
+void requireObject(const Json& value, const JsonPointer& where, const std::string& what);
+
+// Reads a finite number in [min, max]; ConfigError otherwise.
+double readNumber(const Json& value, const JsonPointer& where, double min, double max);
+
+// Reads a string; ConfigError otherwise.
+std::string readString(const Json& value, const JsonPointer& where, const std::string& what);
+
+}  // namespace vehicles

@@ -1,0 +1,80 @@
+// The vocabulary every module shares: what a robot senses, what a behaviour proposes, what a
+// controller commands and what the radio carries. No simulator types here.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vehicles {
+
+// Wheel speeds as fractions of the robot's maximum wheel speed, each in [-1, 1].
+struct WheelCommand {
+  double left = 0.0;   // fraction of max wheel speed, [-1, 1]
+  double right = 0.0;  // fraction of max wheel speed, [-1, 1]
+
+  friend bool operator==(const WheelCommand&, const WheelCommand&) = default;
+};
+
+// The command with both wheels clamped to [-1, 1] (NaN becomes 0).
+WheelCommand clamped(WheelCommand command);
+
+// What a behaviour (or a nested arbiter) wants: a command and how strongly it wants it.
+// activation is in [0, 1]; 0 means "nothing to say" and the command is then ignored.
+struct Proposal {
+  WheelCommand command;
+  double activation = 0.0;  // [0, 1]
+
+  bool active() const { return activation > 0.0; }
+  friend bool operator==(const Proposal&, const Proposal&) = default;
+};
+
+// A radio message as received: channel, payload, who sent it and from how far.
+struct Message {
+  int channel = 1;
+  std::string payload;
+  int sender = -1;          // robot id of the emitter
+  double distance_m = 0.0;  // emitter-receiver distance at sending time, m
+
+  friend bool operator==(const Message&, const Message&) = default;
+};
+
+// A message a controller wants to send this tick (the radio model adds sender and distance).
+struct OutgoingMessage {
+  int channel = 1;
+  std::string payload;
+
+  friend bool operator==(const OutgoingMessage&, const OutgoingMessage&) = default;
+};
+
+// One named group of identical sensors (e.g. the eight IR proximity sensors). All vectors have
+// the group's size. value is normalised to [0, 1] (0 nothing, 1 strongest stimulus); raw is the
+// lookup-table output beside it. The poses say where each sensor sits: y_m > 0 is the robot's
+// left side, yaw_rad is the sensor axis counter-clockwise from the robot's forward x axis.
+struct SensorGroup {
+  std::vector<double> value;    // normalised, [0, 1]
+  std::vector<double> raw;      // lookup-table units (e.g. 0..4095 for the e-puck)
+  std::vector<double> x_m;      // sensor position, robot frame, m
+  std::vector<double> y_m;      // sensor position, robot frame, m (y > 0 is left)
+  std::vector<double> yaw_rad;  // sensor axis, robot frame, rad
+
+  std::size_t size() const { return value.size(); }
+};
+
+// Everything a controller may know in one tick.
+struct Percept {
+  std::map<std::string, SensorGroup, std::less<>> groups;
+  std::vector<Message> inbox;  // messages delivered this tick
+  double time_s = 0.0;         // simulated time, s
+  std::uint64_t tick = 0;      // index of this control step, from 0
+  int robot_id = 0;
+  std::uint64_t seed = 0;  // run seed; behaviours key their random streams on it
+
+  // The named group, or throws PerceptError naming the group and the ones present.
+  const SensorGroup& group(std::string_view name) const;
+  bool hasGroup(std::string_view name) const { return groups.find(name) != groups.end(); }
+};
+
+}  // namespace vehicles

@@ -1,0 +1,28 @@
+#include <algorithm>
+
+#include "vehicles/core/arbiter.h"
+
+namespace vehicles {
+
+std::string Arbitration::winner() const {
+  const Contribution* best = nullptr;
+  for (const auto& c : contributions) {
+    if (c.weight > 0.0 && (!best || c.weight > best->weight)) best = &c;
+  }
+  return best ? best->behavior : std::string();
+}
+
+void accumulate(std::vector<Contribution>& out, const Arbitration& child, double share) {
+  for (const auto& c : child.contributions) {
+    auto it = std::find_if(out.begin(), out.end(),
+                           [&](const Contribution& o) { return o.behavior == c.behavior; });
+    if (it == out.end()) {
+      out.push_back({c.behavior, c.activation, c.weight * share});
+    } else {
+      it->activation = std::max(it->activation, c.activation);
+      it->weight += c.weight * share;
+    }
+  }
+}
+
+}  // namespace vehicles

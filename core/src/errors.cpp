@@ -1,0 +1,109 @@
+#include "vehicles/core/errors.h"
+
+#include <algorithm>
+#include <cctype>
+
+namespace vehicles {
+
+namespace {
+std::string formatMessage(const std::string& file, const std::string& pointer,
+                          const std::string& expected, const std::string& found) {
+  std::string where = file.empty() ? std::string("<inline>") : file;
+  where += ": at ";
+  where += pointer.empty() ? std::string("the document root") : pointer;
+  return where + ": expected " + expected + ", found " + found;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+}  // namespace
+
+ConfigError::ConfigError(std::string file, std::string pointer, std::string expected,
+                         std::string found)
+    : std::runtime_error(formatMessage(file, pointer, expected, found)),
+      file_(std::move(file)),
+      pointer_(std::move(pointer)),
+      expected_(std::move(expected)),
+      found_(std::move(found)) {}
+
+ConfigError ConfigError::inFile(const std::string& file) const {
+  return ConfigError(file, pointer_, expected_, found_);
+}
+
+std::string describe(const nlohmann::json& value) {
+  using Type = nlohmann::json::value_t;
+  switch (value.type()) {
+    case Type::null:
+      return "null";
+    case Type::boolean:
+      return std::string("the boolean ") + (value.get<bool>() ? "true" : "false");
+    case Type::string: {
+      std::string s = value.get<std::string>();
+      if (s.size() > 60) s = s.substr(0, 57) + "...";
+      return "the string " + nlohmann::json(s).dump();
+    }
+    case Type::number_integer:
+    case Type::number_unsigned:
+    case Type::number_float:
+      return "the number " + value.dump();
+    case Type::array:
+      return "an array of " + std::to_string(value.size()) +
+             (value.size() == 1 ? " element" : " elements");
+    case Type::object: {
+      if (value.empty()) return "an empty object";
+      std::vector<std::string> keys;
+      for (const auto& item : value.items()) {
+        if (keys.size() == 4) {
+          keys.push_back("...");
+          break;
+        }
+        keys.push_back(item.key());
+      }
+      return "an object with keys " + joinNames(keys);
+    }
+    default:
+      return "an unsupported value";
+  }
+}
+
+std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& candidate : candidates) {
+    std::size_t d = editDistance(lower(word), lower(candidate));
+    if (d < best_distance) {
+      best_distance = d;
+      best = candidate;
+    }
+  }
+  return best;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& name : names) {
+    if (!out.empty()) out += ", ";
+    out += name;
+  }
+  return out;
+}
+
+}  // namespace vehicles
