@@ -1,0 +1,236 @@
+#include "vehicles/behaviors/behaviors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "vehicles/core/errors.h"
+#include "vehicles/core/random.h"
+
+namespace vehicles::behaviors {
+
+double applyTransfer(Transfer transfer, double s, double center, double slope, double width) {
+  switch (transfer) {
+    case Transfer::Linear:
+      return s;
+    case Transfer::Threshold:
+      return s >= center ? 1.0 : 0.0;
+    case Transfer::Sigmoid:
+      return 1.0 / (1.0 + std::exp(-slope * (s - center)));
+    case Transfer::Bell:
+      return std::exp(-(s - center) * (s - center) / (2.0 * width * width));
+  }
+  return s;
+}
+
+std::vector<std::vector<double>> poseWeights(const SensorGroup& group, bool crossed,
+                                             bool excitatory, const std::string& group_name) {
+  const std::size_t n = group.size();
+  if (group.y_m.size() != n) {
+    throw PerceptError("sensor group \"" + group_name + "\" has no sensor poses (y_m) for its " +
+                       std::to_string(n) +
+                       " values; they are needed to tell left from right (or give \"weights\")");
+  }
+  // Side membership: 1 for the side the sensor is on, 0.5 to each for a centred sensor.
+  std::vector<double> left(n), right(n);
+  double n_left = 0, n_right = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double y = group.y_m[j];
+    left[j] = y > 0 ? 1.0 : (y < 0 ? 0.0 : 0.5);
+    right[j] = 1.0 - left[j];
+    n_left += left[j];
+    n_right += right[j];
+  }
+  const double sign = excitatory ? 1.0 : -1.0;
+  std::vector<std::vector<double>> w(2, std::vector<double>(n, 0.0));
+  for (std::size_t j = 0; j < n; ++j) {
+    const double from_left = n_left > 0 ? sign * left[j] / n_left : 0.0;
+    const double from_right = n_right > 0 ? sign * right[j] / n_right : 0.0;
+    w[0][j] = crossed ? from_right : from_left;  // left motor
+    w[1][j] = crossed ? from_left : from_right;  // right motor
+  }
+  return w;
+}
+
+Wiring::Wiring(WiringDef def) : def_(std::move(def)) {}
+
+Proposal Wiring::step(const Percept& percept) {
+  const SensorGroup& g = percept.group(def_.sensor);
+  const auto weights =
+      def_.weights ? *def_.weights : poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
+  if (weights.size() != 2 || weights[0].size() != g.size()) {
+    throw PerceptError("behaviour weights are 2 x " + std::to_string(weights[0].size()) +
+                       " but sensor group \"" + def_.sensor + "\" has " + std::to_string(g.size()) +
+                       " sensors");
+  }
+  double drive[2] = {0.0, 0.0};
+  double stimulus = 0.0;
+  for (std::size_t j = 0; j < g.size(); ++j) {
+    const double s = std::clamp(g.value[j], 0.0, 1.0);
+    stimulus = std::max(stimulus, s);
+    const double f = applyTransfer(def_.transfer, s, def_.center, def_.slope, def_.width);
+    drive[0] += weights[0][j] * f;
+    drive[1] += weights[1][j] * f;
+  }
+  Proposal p;
+  p.command = clamped({def_.bias + def_.gain * drive[0], def_.bias + def_.gain * drive[1]});
+  p.activation = stimulus > def_.activation_threshold ? stimulus : 0.0;
+  return p;
+}
+
+Proposal AvoidObstacles::step(const Percept& percept) {
+  const SensorGroup& g = percept.group(def_.sensor);
+  double left = 0, right = 0, front = 0;
+  for (std::size_t j = 0; j < g.size(); ++j) {
+    const double yaw = j < g.yaw_rad.size() ? g.yaw_rad[j] : 0.0;
+    if (std::abs(yaw) > def_.field_of_view_rad / 2 + 1e-9) continue;
+    const double s = std::clamp(g.value[j], 0.0, 1.0);
+    const double y = j < g.y_m.size() ? g.y_m[j] : 0.0;
+    if (y > 0) left = std::max(left, s);
+    if (y < 0) right = std::max(right, s);
+    front = std::max(front, s);
+  }
+  if (front <= def_.activation_threshold) return {};
+  double turn = def_.gain * (left - right);
+  if (std::abs(left - right) < 0.05 * front) turn = def_.gain * front;
+  const double forward = def_.speed * (1.0 - front);
+  // turn > 0 turns right (away from an obstacle on the left): left wheel faster.
+  return {clamped({forward + turn, forward - turn}), front};
+}
+
+double Wander::target(const Percept& percept, std::uint64_t period) const {
+  RandomStream stream(percept.seed, static_cast<std::uint64_t>(percept.robot_id), period,
+                      purposeKey("wander") + static_cast<std::uint64_t>(def_.seed));
+  return stream.uniform(-def_.max_turn, def_.max_turn);
+}
+
+Proposal Wander::step(const Percept& percept) {
+  const double phase = std::max(0.0, percept.time_s) / def_.period_s;
+  const auto k = static_cast<std::uint64_t>(std::floor(phase));
+  const double frac = phase - std::floor(phase);
+  const double turn = (1.0 - frac) * target(percept, k) + frac * target(percept, k + 1);
+  return {clamped({def_.speed - turn, def_.speed + turn}), def_.activation};
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Transfer transferFromName(const std::string& name) {
+  if (name == "threshold") return Transfer::Threshold;
+  if (name == "sigmoid") return Transfer::Sigmoid;
+  if (name == "bell") return Transfer::Bell;
+  return Transfer::Linear;
+}
+
+std::vector<ParamSpec> wiringParams(bool general, double bias) {
+  std::vector<ParamSpec> p = {
+      param::string("sensor", "light", "sensor group read"),
+      param::number("gain", 1.0, -10.0, 10.0, "scales the weighted sensor drive"),
+      param::number("bias", bias, -1.0, 1.0, "drive with no stimulus, fraction of max wheel speed"),
+      param::choice("transfer", "linear", {"linear", "threshold", "sigmoid", "bell"},
+                    "sensor transfer: linear, threshold, sigmoid, or bell (vehicle 4)"),
+      param::number("center", 0.5, 0.0, 1.0,
+                    "threshold level, sigmoid midpoint or bell peak, normalised stimulus"),
+      param::number("slope", 10.0, 0.0, 1000.0, "sigmoid steepness, per normalised stimulus"),
+      param::number("width", 0.2, 1e-3, 10.0, "bell standard deviation, normalised stimulus"),
+      param::number("activation_threshold", 0.0, 0.0, 1.0,
+                    "active only when the strongest stimulus exceeds this"),
+      param::matrix("weights", 2, -100.0, 100.0,
+                    "explicit 2 x n weights, row 0 left motor, row 1 right motor (default: from "
+                    "the sensor poses)"),
+  };
+  if (general) {
+    p.insert(p.begin() + 1,
+             {param::boolean("crossed", false, "left sensors drive the right motor"),
+              param::boolean("excitatory", true, "more stimulus means faster (false: slower)")});
+  }
+  return p;
+}
+
+void addWiring(Registry& registry, const std::string& name, const std::string& doc,
+               std::optional<std::pair<bool, bool>> preset, double bias) {
+  registry.add({.name = name,
+                .kind = NodeKind::Behavior,
+                .doc = doc,
+                .params = wiringParams(!preset, bias),
+                .make_behavior = [preset](const Params& p) -> std::unique_ptr<Behavior> {
+                  WiringDef d;
+                  d.sensor = p.string("sensor");
+                  d.crossed = preset ? preset->first : p.boolean("crossed");
+                  d.excitatory = preset ? preset->second : p.boolean("excitatory");
+                  d.gain = p.number("gain");
+                  d.bias = p.number("bias");
+                  d.transfer = transferFromName(p.string("transfer"));
+                  d.center = p.number("center");
+                  d.slope = p.number("slope");
+                  d.width = p.number("width");
+                  d.activation_threshold = p.number("activation_threshold");
+                  if (p.has("weights")) d.weights = p.matrix("weights");
+                  return std::make_unique<Wiring>(std::move(d));
+                }});
+}
+
+}  // namespace
+
+void registerBehaviors(Registry& registry) {
+  addWiring(registry, "wiring",
+            "general Braitenberg vehicle: 2 x n sensor->motor weights, bias and transfer", {}, 0.0);
+  addWiring(registry, "fear", "vehicle 2a: uncrossed excitatory, turns away from the stimulus",
+            std::pair{false, true}, 0.0);
+  addWiring(registry, "aggression",
+            "vehicle 2b: crossed excitatory, turns toward the stimulus and speeds up",
+            std::pair{true, true}, 0.0);
+  addWiring(registry, "love",
+            "vehicle 3a: uncrossed inhibitory, approaches and slows to face the stimulus",
+            std::pair{false, false}, 1.0);
+  addWiring(registry, "explorer",
+            "vehicle 3b: crossed inhibitory, slows near the stimulus and turns away to explore",
+            std::pair{true, false}, 1.0);
+
+  registry.add(
+      {.name = "avoid_obstacles",
+       .kind = NodeKind::Behavior,
+       .doc = "gentle proximity-driven avoidance: turns from the nearer side, slows ahead",
+       .params = {param::string("sensor", "proximity", "sensor group read"),
+                  param::number("gain", 0.6, 0.0, 10.0,
+                                "turn per unit of left-right proximity difference"),
+                  param::number("speed", 0.3, -1.0, 1.0,
+                                "forward speed with nothing ahead, fraction of max"),
+                  param::number("activation_threshold", 0.05, 0.0, 1.0,
+                                "proximity at or below this is ignored"),
+                  param::number("field_of_view_rad", std::numbers::pi, 0.0, 2 * std::numbers::pi,
+                                "sensors with |yaw| <= fov / 2 count, rad")},
+       .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {
+         return std::make_unique<AvoidObstacles>(
+             AvoidObstaclesDef{p.string("sensor"), p.number("gain"), p.number("speed"),
+                               p.number("activation_threshold"), p.number("field_of_view_rad")});
+       }});
+
+  registry.add({.name = "cruise",
+                .kind = NodeKind::Behavior,
+                .doc = "constant forward speed",
+                .params = {param::number("speed", 0.5, -1.0, 1.0, "fraction of max wheel speed"),
+                           param::number("activation", 1.0, 0.0, 1.0, "constant activation")},
+                .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {
+                  return std::make_unique<Cruise>(p.number("speed"), p.number("activation"));
+                }});
+
+  registry.add(
+      {.name = "wander",
+       .kind = NodeKind::Behavior,
+       .doc = "forward with a seeded random turn rate, smooth between periods",
+       .params = {param::number("speed", 0.4, -1.0, 1.0, "forward speed, fraction of max"),
+                  param::number("max_turn", 0.3, 0.0, 1.0,
+                                "turn amplitude, fraction of max wheel speed"),
+                  param::number("period_s", 1.0, 1e-3, kInf, "time between turn targets, s"),
+                  param::integer("seed", 0, 0, 9.0e15, "mixed with the run seed and robot id"),
+                  param::number("activation", 1.0, 0.0, 1.0, "constant activation")},
+       .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {
+         return std::make_unique<Wander>(WanderDef{p.number("speed"), p.number("max_turn"),
+                                                   p.number("period_s"), p.integer("seed"),
+                                                   p.number("activation")});
+       }});
+}
+
+}  // namespace vehicles::behaviors
