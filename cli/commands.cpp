@@ -1,0 +1,196 @@
+#include "commands.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <ostream>
+
+#include "vehicles/core/controller.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/core/script.h"
+
+namespace vehicles::cli {
+
+namespace {
+
+std::string typeName(const ParamSpec& p) {
+  switch (p.type) {
+    case ParamType::Number:
+      return "number";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Boolean:
+      return "boolean";
+    case ParamType::String:
+      return "string";
+    case ParamType::Enum:
+      return "enum";
+    case ParamType::NumberList:
+      return "number[]";
+    case ParamType::Matrix:
+      return "matrix";
+    case ParamType::Json:
+      return "json";
+  }
+  return "?";
+}
+
+std::string rangeText(const ParamSpec& p) {
+  if (p.type == ParamType::Enum) return joinNames(p.choices);
+  const bool lo = std::isfinite(p.min), hi = std::isfinite(p.max);
+  if (!lo && !hi) return "";
+  return fmt::format("[{}, {}]", lo ? fmt::format("{}", p.min) : "-inf",
+                     hi ? fmt::format("{}", p.max) : "inf");
+}
+
+}  // namespace
+
+int validate(const Registry& registry, const std::vector<std::string>& files, std::ostream& out,
+             std::ostream& err) {
+  int code = 0;
+  for (const auto& file : files) {
+    try {
+      const Controller c = controllerFromDocument(loadJsonFile(file), registry, file);
+      const auto groups = c.sensorGroups();
+      const std::size_t nodes = c.nodeNames().size();
+      out << fmt::format("{}: ok ({} node{}; sensor groups: {})\n", file, nodes,
+                         nodes == 1 ? "" : "s",
+                         groups.empty() ? std::string("none") : joinNames(groups));
+    } catch (const ConfigError& e) {
+      err << e.what() << "\n";
+      code = 1;
+    }
+  }
+  return code;
+}
+
+int list(const Registry& registry, ListFormat format, std::ostream& out) {
+  if (format == ListFormat::Markdown) {
+    out << "| type | kind | what it does | parameters (default) |\n|---|---|---|---|\n";
+    for (NodeKind kind : {NodeKind::Behavior, NodeKind::Arbiter}) {
+      for (const auto& [name, type] : registry.types()) {
+        if (type.kind != kind) continue;
+        std::string params;
+        for (const auto& p : type.params) {
+          params += (params.empty() ? "" : ", ") + ("`" + p.name) +
+                    (p.required()                ? " (required)`"
+                     : p.default_value.is_null() ? " (optional)`"
+                     : p.type == ParamType::Json ? "`"
+                                                 : " = " + p.default_value.dump() + "`");
+        }
+        out << fmt::format("| `{}` | {} | {} | {} |\n", name,
+                           kind == NodeKind::Behavior ? "behaviour" : "arbiter", type.doc, params);
+      }
+    }
+    return 0;
+  }
+  if (format == ListFormat::Json) {
+    Json all = Json::array();
+    for (const auto& [name, type] : registry.types()) {
+      Json params = Json::array();
+      for (const auto& p : type.params) {
+        Json entry = {{"name", p.name},
+                      {"type", typeName(p)},
+                      {"doc", p.doc},
+                      {"required", p.required()},
+                      {"default", p.default_value}};
+        if (std::isfinite(p.min)) entry["min"] = p.min;
+        if (std::isfinite(p.max)) entry["max"] = p.max;
+        if (!p.choices.empty()) entry["choices"] = p.choices;
+        params.push_back(entry);
+      }
+      all.push_back({{"type", name},
+                     {"kind", type.kind == NodeKind::Behavior ? "behavior" : "arbiter"},
+                     {"doc", type.doc},
+                     {"params", params}});
+    }
+    out << all.dump(2) << "\n";
+    return 0;
+  }
+  for (NodeKind kind : {NodeKind::Behavior, NodeKind::Arbiter}) {
+    out << (kind == NodeKind::Behavior ? "Behaviours\n" : "\nArbiters\n");
+    for (const auto& [name, type] : registry.types()) {
+      if (type.kind != kind) continue;
+      out << fmt::format("\n  {}: {}\n", name, type.doc);
+      for (const auto& p : type.params) {
+        const std::string def =
+            p.required() ? "required"
+                         : (p.default_value.is_null() ? "optional" : "= " + p.default_value.dump());
+        out << fmt::format("    {:<22} {:<9} {:<18} {:<16} {}\n", p.name, typeName(p), def,
+                           rangeText(p), p.doc);
+      }
+    }
+  }
+  return 0;
+}
+
+int schema(const Registry& registry, std::ostream& out) {
+  out << registry.schema().dump(2) << "\n";
+  return 0;
+}
+
+int decide(const Registry& registry, const std::string& file, const std::string& script,
+           bool as_json, std::ostream& out, std::ostream& err) {
+  try {
+    Controller controller = controllerFromDocument(loadJsonFile(file), registry, file);
+    const std::vector<Percept> percepts = perceptsFromScript(loadJsonFile(script), script);
+    // Fail before the first tick when the script lacks a group the controller reads.
+    for (const auto& group : controller.sensorGroups()) {
+      if (percepts.empty() || percepts.front().hasGroup(group)) continue;
+      throw ConfigError(script, "/groups",
+                        "the sensor group \"" + group + "\" that " + file + " reads",
+                        "no such group");
+    }
+    for (const Percept& p : percepts) {
+      const Decision d = controller.step(p);
+      if (as_json) {
+        Json shares = Json::array();
+        for (const auto& c : d.contributions) {
+          shares.push_back(
+              {{"behavior", c.behavior}, {"activation", c.activation}, {"weight", c.weight}});
+        }
+        Json sent = Json::array();
+        for (const auto& m : d.outbox)
+          sent.push_back({{"channel", m.channel}, {"payload", m.payload}});
+        Json changes = Json::array();
+        for (const auto& s : d.state_changes) {
+          changes.push_back({{"machine", s.machine}, {"from", s.from}, {"to", s.to}});
+        }
+        out << Json{{"tick", p.tick},
+                    {"time_s", p.time_s},
+                    {"state", controller.state()},
+                    {"left", d.command.left},
+                    {"right", d.command.right},
+                    {"activation", d.activation},
+                    {"winner", d.winner},
+                    {"contributions", shares},
+                    {"sent", sent},
+                    {"transitions", changes}}
+                   .dump()
+            << "\n";
+        continue;
+      }
+      std::string line = fmt::format("t={:7.3f}s  {:<8} cmd=({:+.3f}, {:+.3f})  winner={:<10}",
+                                     p.time_s, controller.state(), d.command.left, d.command.right,
+                                     d.winner.empty() ? "-" : d.winner);
+      std::string shares;
+      for (const auto& c : d.contributions) {
+        if (c.activation <= 0.0) continue;
+        shares += fmt::format("{}{} {:.2f}", shares.empty() ? "" : ", ", c.behavior, c.weight);
+      }
+      line += " [" + shares + "]";
+      for (const auto& s : d.state_changes) line += fmt::format("  {} -> {}", s.from, s.to);
+      for (const auto& m : d.outbox) line += fmt::format("  send \"{}\"", m.payload);
+      out << line << "\n";
+    }
+    return 0;
+  } catch (const ConfigError& e) {
+    err << e.what() << "\n";
+    return 1;
+  } catch (const PerceptError& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace vehicles::cli

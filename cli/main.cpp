@@ -1,0 +1,52 @@
+// vehicles: the command-line front end.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "vehicles/sim/builtins.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"vehicles: behaviour-based control of Braitenberg-style robots"};
+  app.require_subcommand(1);
+  const vehicles::Registry registry = vehicles::builtinRegistry();
+  int code = 0;
+
+  std::vector<std::string> files;
+  auto* validate = app.add_subcommand("validate", "check vehicle or controller files");
+  validate->add_option("FILE", files, "JSON files")->required()->check(CLI::ExistingFile);
+  validate->callback(
+      [&] { code = vehicles::cli::validate(registry, files, std::cout, std::cerr); });
+
+  bool list_json = false, list_markdown = false;
+  auto* list = app.add_subcommand("list", "the behaviour and arbiter types with their parameters");
+  auto* json_flag = list->add_flag("--json", list_json, "machine-readable output");
+  list->add_flag("--markdown", list_markdown, "a Markdown table (the README's)")
+      ->excludes(json_flag);
+  list->callback([&] {
+    using vehicles::cli::ListFormat;
+    code = vehicles::cli::list(
+        registry,
+        list_json ? ListFormat::Json : (list_markdown ? ListFormat::Markdown : ListFormat::Text),
+        std::cout);
+  });
+
+  auto* schema = app.add_subcommand("schema", "print the JSON Schema (draft-07) of configs");
+  schema->callback([&] { code = vehicles::cli::schema(registry, std::cout); });
+
+  std::string file, script;
+  bool decide_json = false;
+  auto* decide = app.add_subcommand("decide", "run a controller on a scripted percept sequence");
+  decide->add_option("FILE", file, "vehicle or controller JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  decide->add_option("--percepts", script, "percept script JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  decide->add_flag("--json", decide_json, "one JSON object per tick (JSON Lines)");
+  decide->callback([&] {
+    code = vehicles::cli::decide(registry, file, script, decide_json, std::cout, std::cerr);
+  });
+
+  CLI11_PARSE(app, argc, argv);
+  return code;
+}
