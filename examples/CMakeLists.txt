@@ -1,0 +1,12 @@
+# Numbered tutorials; each is built and run by the tests, its output compared with expected/.
+foreach(example 01_fear 02_custom_behavior)
+  add_executable(example_${example} ${example}.cpp)
+  target_link_libraries(example_${example} PRIVATE vehicles::sim vehicles_warnings)
+  if(VEHICLES_BUILD_TESTS)
+    add_test(NAME "example: ${example}"
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:example_${example}>
+                     -DEXPECTED=${CMAKE_CURRENT_SOURCE_DIR}/expected/${example}.txt
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+    set_tests_properties("example: ${example}" PROPERTIES LABELS examples)
+  endif()
+endforeach()
