@@ -56,8 +56,12 @@ Wiring::Wiring(WiringDef def) : def_(std::move(def)) {}
 
 Proposal Wiring::step(const Percept& percept) {
   const SensorGroup& g = percept.group(def_.sensor);
-  const auto weights =
-      def_.weights ? *def_.weights : poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
+  // Pose weights are recomputed only when the poses change (normally never after tick 0).
+  if (!def_.weights && (pose_weights_.empty() || pose_y_m_ != g.y_m)) {
+    pose_weights_ = poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
+    pose_y_m_ = g.y_m;
+  }
+  const auto& weights = def_.weights ? *def_.weights : pose_weights_;
   if (weights.size() != 2 || weights[0].size() != g.size()) {
     throw PerceptError("behaviour weights are 2 x " + std::to_string(weights[0].size()) +
                        " but sensor group \"" + def_.sensor + "\" has " + std::to_string(g.size()) +

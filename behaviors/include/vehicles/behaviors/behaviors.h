@@ -50,6 +50,9 @@ class Wiring : public Behavior {
 
  private:
   WiringDef def_;
+  // Cache of poseWeights() for the poses last seen (a pure function of them).
+  std::vector<std::vector<double>> pose_weights_;
+  std::vector<double> pose_y_m_;
 };
 
 // The default weights for a group's sensor poses (see WiringDef::weights).
