@@ -131,11 +131,22 @@ class Voting : public Arbiter {
 
   Arbitration arbitrate(TickContext& ctx) override {
     double activation = 0.0;
+    bool voting = false;  // some active input has a positive weight
+    // Votes are scaled by exp(min d^2 / (2 spread^2)), the same factor for every candidate and
+    // input, so that narrow spreads cannot underflow every score to 0; ranks and shares are
+    // unchanged by it.
+    min_distance2_ = std::numeric_limits<double>::infinity();
     for (const auto& in : inputs_) {
       const Arbitration& r = ctx.evaluate(in.node);
-      if (isActive(r, in)) activation = std::max(activation, r.proposal.activation);
+      if (!isActive(r, in)) continue;
+      activation = std::max(activation, r.proposal.activation);
+      if (!(in.weight > 0.0)) continue;
+      voting = true;
+      for (const auto& c : candidates_) {
+        min_distance2_ = std::min(min_distance2_, distance2(r.proposal, c));
+      }
     }
-    if (!(activation > 0.0)) return inactive(ctx, inputs_);
+    if (!voting) return inactive(ctx, inputs_);
     // Score every candidate; the first best wins.
     std::size_t best = 0;
     double best_score = -1.0;
@@ -161,12 +172,14 @@ class Voting : public Arbiter {
   double weightedVote(TickContext& ctx, const Input& in, const Candidate& c) const {
     const Arbitration& r = ctx.evaluate(in.node);
     if (!isActive(r, in)) return 0.0;
-    return in.weight * r.proposal.activation * vote(r.proposal, c, spread_);
+    const double excess = distance2(r.proposal, c) - min_distance2_;
+    return in.weight * r.proposal.activation * std::exp(-excess / (2.0 * spread_ * spread_));
   }
 
   std::vector<Input> inputs_;
   std::vector<Candidate> candidates_;  // speeds outer, turns inner
   double spread_;
+  double min_distance2_ = 0.0;  // this tick's smallest voter-candidate distance squared
 };
 
 // --- state machine --------------------------------------------------------------------------
@@ -420,11 +433,15 @@ ArbiterFactory listArbiter(const char* key) {
 
 }  // namespace
 
-double vote(const Proposal& proposal, const Candidate& candidate, double spread) {
+double distance2(const Proposal& proposal, const Candidate& candidate) {
   const double speed = 0.5 * (proposal.command.left + proposal.command.right);
   const double turn = 0.5 * (proposal.command.right - proposal.command.left);
   const double ds = candidate.speed - speed, dt = candidate.turn - turn;
-  return std::exp(-(ds * ds + dt * dt) / (2.0 * spread * spread));
+  return ds * ds + dt * dt;
+}
+
+double vote(const Proposal& proposal, const Candidate& candidate, double spread) {
+  return std::exp(-distance2(proposal, candidate) / (2.0 * spread * spread));
 }
 
 void registerArbiters(Registry& registry) {
@@ -449,7 +466,8 @@ void registerArbiters(Registry& registry) {
   registry.add(
       {.name = "voting",
        .kind = NodeKind::Arbiter,
-       .doc = "DAMN-style: inputs vote over candidate (speed, turn) pairs; the best-scoring candidate wins",
+       .doc = "DAMN-style: inputs vote over candidate (speed, turn) pairs; the best-scoring "
+              "candidate wins",
        .params = {param::json("inputs", nullptr, kInputsSchema, "inputs with optional weights"),
                   param::numbers("speeds", Json::array({0.0, 0.5, 1.0}), -1.0, 1.0,
                                  "candidate forward speeds, fractions of max"),

@@ -62,10 +62,12 @@ Proposal Wiring::step(const Percept& percept) {
     pose_y_m_ = g.y_m;
   }
   const auto& weights = def_.weights ? *def_.weights : pose_weights_;
-  if (weights.size() != 2 || weights[0].size() != g.size()) {
-    throw PerceptError("behaviour weights are 2 x " + std::to_string(weights[0].size()) +
-                       " but sensor group \"" + def_.sensor + "\" has " + std::to_string(g.size()) +
-                       " sensors");
+  if (weights.size() != 2 || weights[0].size() != g.size() || weights[1].size() != g.size()) {
+    // (append, not operator+: GCC 12 warns falsely about "x" + std::string temporaries)
+    std::string shape = std::to_string(weights.size()).append(" rows of");
+    for (const auto& row : weights) shape.append(" ").append(std::to_string(row.size()));
+    throw PerceptError("behaviour weights must be 2 rows of " + std::to_string(g.size()) +
+                       " (the size of sensor group \"" + def_.sensor + "\"), not " + shape);
   }
   double drive[2] = {0.0, 0.0};
   double stimulus = 0.0;
@@ -203,8 +205,10 @@ void registerBehaviors(Registry& registry) {
                                 "forward speed with nothing ahead, fraction of max"),
                   param::number("activation_threshold", 0.05, 0.0, 1.0,
                                 "proximity at or below this is ignored"),
-                  param::number("field_of_view_rad", std::numbers::pi, 0.0, 2 * std::numbers::pi,
-                                "sensors with |yaw| <= fov / 2 count, rad")},
+                  param::number("field_of_view_rad", kDefaultFieldOfViewRad, 0.0,
+                                2 * std::numbers::pi,
+                                "sensors with |yaw| <= fov / 2 count, rad (default: the front "
+                                "half and the side sensors at +-90 deg)")},
        .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {
          return std::make_unique<AvoidObstacles>(
              AvoidObstaclesDef{p.string("sensor"), p.number("gain"), p.number("speed"),

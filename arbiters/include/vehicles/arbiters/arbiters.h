@@ -21,6 +21,9 @@ struct Candidate {
 // (speed, turn) space between the candidate and the proposal's own (speed, turn).
 double vote(const Proposal& proposal, const Candidate& candidate, double spread);
 
+// The squared distance d^2 in (speed, turn) space between a proposal and a candidate.
+double distance2(const Proposal& proposal, const Candidate& candidate);
+
 // Registers subsumption, weighted, winner_take_all, voting and state_machine.
 void registerArbiters(Registry& registry);
 

@@ -59,12 +59,16 @@ class Wiring : public Behavior {
 std::vector<std::vector<double>> poseWeights(const SensorGroup& group, bool crossed,
                                              bool excitatory, const std::string& group_name);
 
+// Slightly over pi, so that side sensors whose yaw is given as +-1.5708 rad (just over pi / 2,
+// as in the e-puck model) count as well as the whole front half.
+inline constexpr double kDefaultFieldOfViewRad = 3.2;
+
 struct AvoidObstaclesDef {
   std::string sensor = "proximity";
   double gain = 0.6;                   // turn per unit of left-right proximity difference
   double speed = 0.3;                  // forward speed with nothing ahead, fraction of max
   double activation_threshold = 0.05;  // ignore proximity at or below this
-  double field_of_view_rad = 3.1416;   // sensors with |yaw| <= fov / 2 count
+  double field_of_view_rad = kDefaultFieldOfViewRad;  // sensors with |yaw| <= fov / 2 count
 };
 
 // Gentle obstacle avoidance: turns away from the nearer side and slows with the nearest

@@ -1,0 +1,47 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One Catch2 main, compiled once and shared by every test executable.
+add_library(vehicles_test_main STATIC main.cpp)
+target_link_libraries(vehicles_test_main PUBLIC Catch2::Catch2)
+# No JSON_DIAGNOSTICS here: it changes nlohmann's ABI, so tests and libraries would disagree on
+# the json type; the project's own ConfigError carries the JSON pointer instead.
+target_compile_definitions(vehicles_test_main PUBLIC VEHICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# vehicles_test(NAME SOURCES... LIBS ...): a test executable whose cases ctest runs one by one.
+function(vehicles_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE vehicles_test_main ${T_LIBS} vehicles_warnings)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS ${name})
+endfunction()
+
+vehicles_test(test_core
+  SOURCES core/test_random.cpp core/test_registry.cpp core/test_controller.cpp
+          core/test_conditions.cpp core/test_malformed.cpp core/test_files.cpp
+  LIBS vehicles::sim)
+vehicles_test(test_behaviors SOURCES behaviors/test_behaviors.cpp LIBS vehicles::behaviors)
+vehicles_test(test_arbiters
+  SOURCES arbiters/test_arbiters.cpp arbiters/test_state_machine.cpp
+  LIBS vehicles::sim)
+
+# Prints the malformed configs of test_core as JSON, for the schema check below.
+add_executable(dump_malformed core/dump_malformed.cpp)
+target_link_libraries(dump_malformed PRIVATE nlohmann_json::nlohmann_json vehicles_warnings)
+
+add_subdirectory(cli)
+
+# The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE formatted CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cpp
+    ${PROJECT_SOURCE_DIR}/behaviors/*.h ${PROJECT_SOURCE_DIR}/behaviors/*.cpp
+    ${PROJECT_SOURCE_DIR}/arbiters/*.h ${PROJECT_SOURCE_DIR}/arbiters/*.cpp
+    ${PROJECT_SOURCE_DIR}/sim/*.h ${PROJECT_SOURCE_DIR}/sim/*.cpp
+    ${PROJECT_SOURCE_DIR}/cli/*.h ${PROJECT_SOURCE_DIR}/cli/*.cpp
+    ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
+    ${PROJECT_SOURCE_DIR}/tests/*.cpp)
+  add_test(NAME "format: clang-format" COMMAND ${CLANG_FORMAT} --dry-run -Werror ${formatted})
+  set_tests_properties("format: clang-format" PROPERTIES LABELS format)
+endif()

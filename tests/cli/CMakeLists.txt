@@ -1,0 +1,11 @@
+# End-to-end checks of the `vehicles` command and of the JSON Schema it prints. They use
+# Debian's python3 with python3-jsonschema (installed by scripts/bootstrap).
+set(VEHICLES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with the jsonschema module")
+set(check ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py
+    --vehicles $<TARGET_FILE:vehicles_cli> --source ${PROJECT_SOURCE_DIR}
+    --malformed $<TARGET_FILE:dump_malformed>)
+foreach(name validate_configs validate_errors list decide decide_errors schema_valid
+        schema_accepts_configs schema_rejects_malformed schema_committed readme_types)
+  add_test(NAME "cli: ${name}" COMMAND ${check} ${name})
+  set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
+endforeach()

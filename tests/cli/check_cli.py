@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""End-to-end checks of the vehicles CLI and its JSON Schema. One check per invocation:
+
+    check_cli.py --vehicles BIN --source DIR --malformed BIN CHECK
+
+Exits 0 when the check passes, 1 with a reason otherwise.
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def run(args, **kw):
+    return subprocess.run(args, capture_output=True, text=True, **kw)
+
+
+def fail(message):
+    print("FAIL:", message)
+    sys.exit(1)
+
+
+def expect(condition, message):
+    if not condition:
+        fail(message)
+
+
+def configs(source):
+    files = sorted(glob.glob(os.path.join(source, "configs", "**", "*.json"), recursive=True))
+    expect(files, "no configs found")
+    return files
+
+
+def vehicle_files(source):
+    return sorted(glob.glob(os.path.join(source, "configs", "vehicles", "*.json")))
+
+
+def schema_of(opts):
+    r = run([opts.vehicles, "schema"])
+    expect(r.returncode == 0, "vehicles schema failed: " + r.stderr)
+    return json.loads(r.stdout)
+
+
+def validator(opts):
+    import jsonschema  # python3-jsonschema
+
+    schema = schema_of(opts)
+    jsonschema.Draft7Validator.check_schema(schema)
+    return jsonschema.Draft7Validator(schema)
+
+
+def check_validate_configs(opts):
+    files = vehicle_files(opts.source)
+    r = run([opts.vehicles, "validate", *files])
+    expect(r.returncode == 0, "validate failed:\n" + r.stderr)
+    for f in files:
+        expect(f + ": ok" in r.stdout, "no ok line for " + f)
+
+
+def check_validate_errors(opts):
+    with tempfile.TemporaryDirectory() as d:
+        typo = os.path.join(d, "typo.json")
+        with open(typo, "w") as out:
+            out.write('{"controller": {"behaviors": {"flee": {"type": "fear", "gian": 2}},'
+                      ' "arbiter": "flee"}}')
+        syntax = os.path.join(d, "syntax.json")
+        with open(syntax, "w") as out:
+            out.write('{\n  "behaviors": {},\n  "arbiter": "x",,\n}\n')
+        good = vehicle_files(opts.source)[0]
+        r = run([opts.vehicles, "validate", good, typo, syntax])
+        expect(r.returncode == 1, "validate of bad files exited %d" % r.returncode)
+        expect(good + ": ok" in r.stdout, "the good file was not reported ok")
+        expect(typo + ": at /controller/behaviors/flee/gian: expected one of the keys" in r.stderr
+               and 'did you mean "gain"' in r.stderr, "typo message:\n" + r.stderr)
+        expect(syntax + ": at the document root: expected valid JSON, found a syntax error at "
+               "line 3, column" in r.stderr, "syntax message:\n" + r.stderr)
+        r = run([opts.vehicles, "validate", os.path.join(d, "missing.json")])
+        expect(r.returncode != 0 and "missing.json" in r.stderr, "missing file accepted")
+
+
+def check_list(opts):
+    r = run([opts.vehicles, "list"])
+    expect(r.returncode == 0, "list failed")
+    types = ["wiring", "fear", "aggression", "love", "explorer", "avoid_obstacles", "cruise",
+             "wander", "subsumption", "weighted", "winner_take_all", "voting", "state_machine"]
+    for t in types:
+        expect("\n  %s: " % t in r.stdout, "list lacks " + t)
+    r = run([opts.vehicles, "list", "--json"])
+    listed = {t["type"]: t for t in json.loads(r.stdout)}
+    expect(sorted(listed) == sorted(types), "list --json types: %s" % sorted(listed))
+    gain = [p for p in listed["fear"]["params"] if p["name"] == "gain"][0]
+    expect(gain["default"] == 1.0 and gain["min"] == -10 and gain["max"] == 10, str(gain))
+    expect(listed["state_machine"]["kind"] == "arbiter", "state_machine kind")
+
+
+def check_decide(opts):
+    vehicle = os.path.join(opts.source, "configs", "vehicles", "mobbing.json")
+    script = os.path.join(opts.source, "configs", "percepts", "mobbing_demo.json")
+    r = run([opts.vehicles, "decide", vehicle, "--percepts", script, "--json"])
+    expect(r.returncode == 0, "decide failed: " + r.stderr)
+    ticks = [json.loads(line) for line in r.stdout.splitlines()]
+    expect(len(ticks) == 15, "expected 15 ticks, got %d" % len(ticks))
+    states = [t["state"] for t in ticks]
+    switch = states.index("mob")
+    expect(all(s == "avoid" for s in states[:switch]) and all(s == "mob" for s in states[switch:]),
+           "states: %s" % states)
+    expect(ticks[switch]["transitions"] == [{"machine": "/controller/arbiter", "from": "avoid",
+                                             "to": "mob"}], str(ticks[switch]))
+    calls = [t["tick"] for t in ticks if {"channel": 1, "payload": "must mob"} in t["sent"]]
+    expect(calls and max(calls) < switch, "calls %s before switch %d" % (calls, switch))
+    oks = [t["tick"] for t in ticks if {"channel": 1, "payload": "ok"} in t["sent"]]
+    expect(len(oks) == 1 and oks[0] > switch, "the late 'must mob' is answered once: %s" % oks)
+    winners = [t["winner"] for t in ticks]
+    expect(winners[0] == "cruise" and "avoid" in winners and "flee" in winners[:switch]
+           and winners[switch] == "chase", "winners: %s" % winners)
+    for t in ticks:
+        active = sum(c["weight"] for c in t["contributions"])
+        expect(abs(active - 1.0) < 1e-12, "shares sum to %r" % active)
+        expect(-1 <= t["left"] <= 1 and -1 <= t["right"] <= 1, "command out of range")
+    text = run([opts.vehicles, "decide", vehicle, "--percepts", script])
+    expect(text.returncode == 0 and "avoid -> mob" in text.stdout
+           and 'send "must mob"' in text.stdout, "text output:\n" + text.stdout)
+
+
+def check_decide_errors(opts):
+    vehicle = os.path.join(opts.source, "configs", "vehicles", "mobbing.json")
+    with tempfile.TemporaryDirectory() as d:
+        script = os.path.join(d, "script.json")
+        with open(script, "w") as out:
+            json.dump({"groups": {"light": {"yaw_rad": [0.3, -0.3], "y_m": [0.01, -0.01]}},
+                       "ticks": [{"light": [0.1, 0.2]}]}, out)
+        r = run([opts.vehicles, "decide", vehicle, "--percepts", script])
+        expect(r.returncode == 1, "exit %d" % r.returncode)
+        expect('the sensor group "proximity"' in r.stderr, r.stderr)
+        r = run([opts.vehicles, "decide", vehicle])
+        expect(r.returncode != 0 and "--percepts" in r.stderr + r.stdout, "no usage error")
+
+
+def check_schema_valid(opts):
+    validator(opts)
+
+
+def check_schema_accepts_configs(opts):
+    v = validator(opts)
+    for f in configs(opts.source):
+        with open(f) as text:
+            doc = json.load(text)
+        errors = sorted(v.iter_errors(doc), key=lambda e: list(e.path))
+        expect(not errors, "%s rejected: %s" % (f, "; ".join(e.message for e in errors[:3])))
+
+
+def check_schema_rejects_malformed(opts):
+    v = validator(opts)
+    cases = json.loads(run([opts.malformed]).stdout)
+    expect(len(cases) >= 25, "only %d malformed cases" % len(cases))
+    for case in cases:
+        doc = json.loads(case["text"])
+        rejected = not v.is_valid(doc)
+        # Cases the schema cannot judge (references, cycles, reachability) are marked so; a
+        # mismatch either way means the mark or the schema is wrong.
+        expect(rejected == case["schema_rejects"],
+               "%s: schema %s it" % (case["name"], "rejects" if rejected else "accepts"))
+
+
+def check_schema_committed(opts):
+    path = os.path.join(opts.source, "schema", "vehicles.schema.json")
+    with open(path) as text:
+        committed = json.load(text)
+    expect(committed == schema_of(opts),
+           "schema/vehicles.schema.json is stale: regenerate with `vehicles schema > %s`" % path)
+
+
+def check_readme_types(opts):
+    r = run([opts.vehicles, "list", "--markdown"])
+    expect(r.returncode == 0, "list --markdown failed")
+    with open(os.path.join(opts.source, "README.md")) as text:
+        readme = text.read()
+    begin, end = "<!-- types:begin -->\n", "<!-- types:end -->"
+    expect(begin in readme and end in readme, "README lacks the types markers")
+    table = readme.split(begin, 1)[1].split(end, 1)[0]
+    expect(table == r.stdout, "README's type table is stale: replace it with "
+           "`vehicles list --markdown`")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--vehicles", required=True)
+    parser.add_argument("--source", required=True)
+    parser.add_argument("--malformed", required=True)
+    parser.add_argument("check")
+    opts = parser.parse_args()
+    globals()["check_" + opts.check](opts)
+    print("ok:", opts.check)
+
+
+if __name__ == "__main__":
+    main()

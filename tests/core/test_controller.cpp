@@ -1,0 +1,187 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "vehicles/core/controller.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/sim/builtins.h"
+#include "vehicles/testing.h"
+
+using namespace vehicles;
+using Catch::Contains;
+
+namespace {
+
+struct Fixture {
+  std::shared_ptr<testing::CallLog> calls = std::make_shared<testing::CallLog>();
+  Registry registry = [this] {
+    Registry r = builtinRegistry();
+    testing::registerMock(r, calls);
+    return r;
+  }();
+  Controller build(const char* json) { return Controller::fromJson(Json::parse(json), registry); }
+};
+
+// Proposes whatever the test sets, to check the controller's clamping.
+class Wild : public Behavior {
+ public:
+  explicit Wild(Proposal p) : p_(p) {}
+  Proposal step(const Percept&) override { return p_; }
+
+ private:
+  Proposal p_;
+};
+
+}  // namespace
+
+TEST_CASE("a behaviour can be the root", "[controller]") {
+  Fixture f;
+  auto c = f.build(R"({"behaviors": {"m": {"type": "mock", "left": 0.2, "right": 0.4}},
+                       "arbiter": "m"})");
+  const Decision d = c.step(testing::PerceptBuilder().build());
+  CHECK(d.command == WheelCommand{0.2, 0.4});
+  CHECK(d.activation == 1.0);
+  CHECK(d.winner == "m");
+  REQUIRE(d.contributions.size() == 1);
+  CHECK(d.contributions[0] == Contribution{"m", 1.0, 1.0});
+}
+
+TEST_CASE("an inactive root stops the robot", "[controller]") {
+  Fixture f;
+  auto c = f.build(R"({"behaviors": {"m": {"type": "mock", "left": 0.7, "right": 0.7,
+                                           "activation": 0}}, "arbiter": "m"})");
+  const Decision d = c.step(testing::PerceptBuilder().build());
+  CHECK(d.command == WheelCommand{0, 0});
+  CHECK(d.activation == 0.0);
+  CHECK(d.winner.empty());
+}
+
+TEST_CASE("the root entry's threshold applies", "[controller]") {
+  Fixture f;
+  auto c = f.build(R"({"behaviors": {"m": {"type": "mock", "left": 0.7, "right": 0.7,
+                                           "activation": 0.4}},
+                       "arbiter": {"use": "m", "threshold": 0.5}})");
+  const Decision d = c.step(testing::PerceptBuilder().build());
+  CHECK(d.command == WheelCommand{0, 0});
+  REQUIRE(d.contributions.size() == 1);
+  CHECK(d.contributions[0].activation == 0.4);
+  CHECK(d.contributions[0].weight == 0.0);
+}
+
+TEST_CASE("unused behaviours are never stepped; used ones once per tick", "[controller]") {
+  Fixture f;
+  auto c = f.build(R"({"behaviors": {"used": {"type": "mock"}, "spare": {"type": "mock"}},
+                       "arbiter": {"type": "weighted", "inputs": ["used", "used"]}})");
+  for (int i = 0; i < 3; ++i) c.step(testing::PerceptBuilder().tick(i).build());
+  CHECK((*f.calls)["used"] == 3);
+  CHECK(f.calls->count("spare") == 0);
+}
+
+TEST_CASE("inline nodes are named by their JSON pointer", "[controller]") {
+  Fixture f;
+  auto c = f.build(R"({"behaviors": {"a": {"type": "mock"}},
+                       "arbiter": {"type": "subsumption", "layers": [{"type": "mock"}, "a"]}})");
+  const auto names = c.nodeNames();
+  // Named nodes first, then inline ones as they are built: parents before their inputs.
+  CHECK(names == std::vector<std::string>{"a", "/arbiter", "/arbiter/layers/0"});
+  CHECK(c.step(testing::PerceptBuilder().build()).winner == "/arbiter/layers/0");
+}
+
+TEST_CASE("commands are clamped and activations sanitised", "[controller]") {
+  Registry registry;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto wild = [](Proposal p) {
+    return TypeInfo{.name = "wild",
+                    .kind = NodeKind::Behavior,
+                    .doc = "test",
+                    .make_behavior = [p](const Params&) -> std::unique_ptr<Behavior> {
+                      return std::make_unique<Wild>(p);
+                    }};
+  };
+  registry.add(wild({{5.0, -7.0}, 3.0}));
+  auto c = Controller::fromJson(Json::parse(R"({"behaviors": {"w": {"type": "wild"}},
+                                               "arbiter": "w"})"),
+                                registry);
+  Decision d = c.step(testing::PerceptBuilder().build());
+  CHECK(d.command == WheelCommand{1.0, -1.0});
+  CHECK(d.activation == 1.0);
+
+  Registry registry2;
+  registry2.add(wild({{nan, 0.5}, nan}));
+  auto c2 = Controller::fromJson(Json::parse(R"({"behaviors": {"w": {"type": "wild"}},
+                                                "arbiter": "w"})"),
+                                 registry2);
+  d = c2.step(testing::PerceptBuilder().build());
+  CHECK(d.activation == 0.0);  // NaN activation means nothing to say
+  CHECK(d.command == WheelCommand{0, 0});
+}
+
+TEST_CASE("sensor groups are collected from behaviours and conditions", "[controller]") {
+  const Registry registry = builtinRegistry();
+  auto c = Controller::fromJson(Json::parse(R"({
+    "behaviors": {"f": {"type": "fear", "sensor": "light"}, "c": {"type": "cruise"}},
+    "arbiter": {"type": "state_machine", "initial": "a",
+                "states": {"a": {"arbiter": "f",
+                                 "while": [{"when": {"sensor": "ground", "max_above": 0.5},
+                                            "set": "x"}]}}}})"),
+                                registry);
+  CHECK(c.sensorGroups() == std::vector<std::string>{"ground", "light"});
+  CHECK(c.state() == "a");
+}
+
+TEST_CASE("a missing sensor group is a clear runtime error", "[controller]") {
+  const Registry registry = builtinRegistry();
+  auto c = Controller::fromJson(
+      Json::parse(R"({"behaviors": {"f": {"type": "fear"}}, "arbiter": "f"})"), registry);
+  const Percept p = testing::PerceptBuilder().ring("proximity", {0.3, -0.3}).build();
+  CHECK_THROWS_AS(c.step(p), PerceptError);
+  CHECK_THROWS_WITH(c.step(p), Contains("no sensor group \"light\" (it has: proximity)"));
+  // The controller stays usable after the error.
+  const Percept lit =
+      testing::PerceptBuilder().ring("light", {0.3, -0.3}).values("light", {0.5, 0}).build();
+  CHECK(c.step(lit).winner == "f");
+}
+
+TEST_CASE("vehicle documents and bare controllers both load", "[controller]") {
+  const Registry registry = builtinRegistry();
+  const Json bare = Json::parse(R"({"behaviors": {"c": {"type": "cruise"}}, "arbiter": "c"})");
+  const Json vehicle = {{"name", "v"}, {"robot", "robots/epuck.json"}, {"controller", bare}};
+  CHECK(controllerFromDocument(bare, registry, "a.json").step({}).command ==
+        WheelCommand{0.5, 0.5});
+  CHECK(controllerFromDocument(vehicle, registry, "b.json").step({}).command ==
+        WheelCommand{0.5, 0.5});
+  // Errors inside a vehicle point below /controller and name the file.
+  Json bad = vehicle;
+  bad["controller"]["behaviors"]["c"]["speed"] = 3;
+  try {
+    controllerFromDocument(bad, registry, "b.json");
+    FAIL("accepted a speed of 3");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == "b.json");
+    CHECK(e.pointer() == "/controller/behaviors/c/speed");
+  }
+  CHECK_THROWS_WITH(controllerFromDocument(Json::object(), registry, "c.json"),
+                    Contains("expected a vehicle"));
+}
+
+TEST_CASE("reset returns to the initial state and clears memory", "[controller]") {
+  const Registry registry = builtinRegistry();
+  auto c = Controller::fromJson(Json::parse(R"({
+    "behaviors": {"c": {"type": "cruise"}},
+    "arbiter": {"type": "state_machine", "initial": "a",
+                "states": {"a": {"arbiter": "c", "while": [{"send": "hello", "set": "f"}]},
+                           "b": {"arbiter": "c"}},
+                "transitions": [{"from": "a", "to": "b", "when": {"flag": "f"}}]}})"),
+                                registry);
+  Decision d = c.step(testing::PerceptBuilder().time(0).build());
+  CHECK(c.state() == "a");
+  CHECK(d.outbox == std::vector<OutgoingMessage>{{1, "hello"}});
+  CHECK(c.memory().flags.count("f") == 1);
+  CHECK(c.memory().sent.count("hello") == 1);
+  d = c.step(testing::PerceptBuilder().time(0.032).build());
+  CHECK(c.state() == "b");
+  c.reset();
+  CHECK(c.state() == "a");
+  CHECK(c.memory().flags.empty());
+  CHECK(c.memory().sent.empty());
+}

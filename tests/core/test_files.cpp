@@ -1,0 +1,122 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "vehicles/core/controller.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/core/script.h"
+#include "vehicles/sim/builtins.h"
+
+using namespace vehicles;
+using Catch::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const fs::path path = fs::temp_directory_path() / ("vehicles_test_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+ConfigError loadError(const std::string& path) {
+  try {
+    loadJsonFile(path);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  FAIL("no error loading " << path);
+  throw std::logic_error("unreachable");
+}
+
+}  // namespace
+
+TEST_CASE("every vehicle shipped in configs/ builds", "[files]") {
+  const Registry registry = builtinRegistry();
+  int count = 0;
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(VEHICLES_SOURCE_DIR) / "configs/vehicles")) {
+    if (entry.path().extension() != ".json") continue;
+    INFO(entry.path());
+    CHECK_NOTHROW(controllerFromDocument(loadJsonFile(entry.path().string()), registry,
+                                         entry.path().string()));
+    ++count;
+  }
+  CHECK(count >= 3);
+}
+
+TEST_CASE("file errors name the file, and syntax errors the line and column", "[files]") {
+  const ConfigError missing = loadError("/nonexistent/vehicle.json");
+  CHECK(missing.file() == "/nonexistent/vehicle.json");
+  CHECK_THAT(missing.what(), Contains("No such file"));
+
+  const std::string path = writeTemp("syntax.json", "{\n  \"behaviors\": {\n    \"a\": [1,, 2]\n}");
+  const ConfigError syntax = loadError(path);
+  CHECK(syntax.file() == path);
+  CHECK_THAT(syntax.what(), Contains("line 3, column"));
+}
+
+TEST_CASE("numbers too large for a double are an error, not infinity", "[files]") {
+  const std::string path = writeTemp("overflow.json", R"({"gain": 1e999})");
+  const ConfigError e = loadError(path);
+  CHECK(e.file() == path);
+  CHECK_THAT(e.what(), Contains("1e999"));
+}
+
+TEST_CASE("duplicate keys are an error, with their pointer", "[files]") {
+  const std::string path =
+      writeTemp("duplicate.json",
+                R"({"behaviors": {"f": {"type": "fear", "gain": 1, "gain": 2}}, "arbiter": "f"})");
+  const ConfigError e = loadError(path);
+  CHECK(e.pointer() == "/behaviors/f/gain");
+  CHECK_THAT(e.what(), Contains("the key \"gain\" a second time"));
+
+  const std::string in_array =
+      writeTemp("duplicate_array.json", R"({"list": [{"a": 1}, {"b": 1, "b": 2}]})");
+  CHECK(loadError(in_array).pointer() == "/list/1/b");
+  // The same key in sibling objects is fine.
+  const std::string siblings = writeTemp("siblings.json", R"({"x": {"a": 1}, "y": {"a": 2}})");
+  CHECK_NOTHROW(loadJsonFile(siblings));
+}
+
+TEST_CASE("percept scripts hold values, repeat ticks and deliver each inbox once", "[files]") {
+  const Json script = Json::parse(R"({
+    "dt_s": 0.5, "robot_id": 3, "seed": 9,
+    "groups": {"light": {"yaw_rad": [0.5, -0.5], "y_m": [0.01, -0.01]}},
+    "ticks": [{"light": [0.2, 0.4], "inbox": ["must mob"], "repeat": 2},
+              {"inbox": [{"payload": "ok", "sender": 4, "distance_m": 0.3}]},
+              {"light": [1, 0], "raw": {"light": [0, 4095]}}]})");
+  const auto percepts = perceptsFromScript(script, "s.json");
+  REQUIRE(percepts.size() == 4);
+  CHECK(percepts[1].time_s == 0.5);
+  CHECK(percepts[3].tick == 3);
+  CHECK(percepts[0].robot_id == 3);
+  CHECK(percepts[0].seed == 9);
+  CHECK(percepts[1].inbox.size() == 1);
+  CHECK(percepts[2].group("light").value == std::vector<double>{0.2, 0.4});  // held
+  REQUIRE(percepts[2].inbox.size() == 1);
+  CHECK(percepts[2].inbox[0] == Message{1, "ok", 4, 0.3});
+  CHECK(percepts[3].inbox.empty());
+  CHECK(percepts[3].group("light").raw == std::vector<double>{0, 4095});
+  CHECK(percepts[0].group("light").raw == std::vector<double>{0.2, 0.4});
+}
+
+TEST_CASE("percept script errors point at the tick", "[files]") {
+  const char* base = R"({"groups": {"light": {"yaw_rad": [0.5, -0.5]}}, "ticks": [%s]})";
+  auto pointerOf = [&](const std::string& tick) {
+    std::string text = base;
+    text.replace(text.find("%s"), 2, tick);
+    try {
+      perceptsFromScript(Json::parse(text), "s.json");
+    } catch (const ConfigError& e) {
+      CHECK(e.file() == "s.json");
+      return e.pointer();
+    }
+    return std::string("no error");
+  };
+  CHECK(pointerOf(R"({"light": [0.1]})") == "/ticks/0/light");             // wrong size
+  CHECK(pointerOf(R"({}, {"light": [0.1, 1.5]})") == "/ticks/1/light/1");  // above 1
+  CHECK(pointerOf(R"({"ligth": [0.1, 0.2]})") == "/ticks/0/ligth");        // unknown group
+  CHECK(pointerOf(R"({"repeat": 0})") == "/ticks/0/repeat");
+  CHECK(pointerOf(R"({"inbox": [{"payload": "x", "sendr": 1}]})") == "/ticks/0/inbox/0/sendr");
+}
