@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../rig.h"
 #include "vehicles/arbiters/arbiters.h"
 #include "vehicles/core/arbiter.h"
 #include "vehicles/core/controller.h"
@@ -27,25 +28,9 @@ using vehicles::Percept;
 using vehicles::Proposal;
 namespace vt = vehicles::testing;
 
-// e-puck light / proximity sensor yaws, rad (shared e-puck facts, Webots E-puck.proto R2022b).
-const std::vector<double> kEpuckYaws = {-0.3008, -0.8008, -1.5708, -2.6440,
-                                        2.6392,  1.5708,  0.7992,  0.2992};
+using vehicles::testsupport::kEpuckYaws;
 
-// A registry with the built-ins and the mock type, logging into a fresh call log.
-struct Rig {
-  std::shared_ptr<vt::CallLog> log = std::make_shared<vt::CallLog>();
-  vehicles::Registry registry;
-  Rig() {
-    vehicles::registerBuiltins(registry);
-    vt::registerMock(registry, log);
-  }
-  Controller build(const Json& config) const { return Controller::fromJson(config, registry); }
-  Controller build(const char* text) const { return build(Json::parse(text)); }
-  int calls(const std::string& name) const {
-    auto it = log->find(name);
-    return it == log->end() ? 0 : it->second;
-  }
-};
+using vehicles::testsupport::Rig;
 
 const Contribution& contribution(const Decision& d, const std::string& name) {
   for (const auto& c : d.contributions) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../rig.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
@@ -26,27 +27,10 @@ using vehicles::StateChange;
 using vehicles::testing::PerceptBuilder;
 namespace vt = vehicles::testing;
 
-// e-puck light / proximity sensor yaws, rad (shared e-puck facts, Webots E-puck.proto R2022b):
-// ps0..ps3 on the right (y < 0), ps4..ps7 on the left (y > 0).
-const std::vector<double> kEpuckYaws = {-0.3008, -0.8008, -1.5708, -2.6440,
-                                        2.6392,  1.5708,  0.7992,  0.2992};
+using vehicles::testsupport::kEpuckYaws;
 constexpr double kDt = 0.032;  // s per tick in the scripts below
 
-struct Rig {
-  std::shared_ptr<vt::CallLog> log = std::make_shared<vt::CallLog>();
-  vehicles::Registry registry;
-  Rig() {
-    vehicles::registerBuiltins(registry);
-    vt::registerMock(registry, log);
-  }
-  Controller build(const char* text) const {
-    return Controller::fromJson(Json::parse(text), registry);
-  }
-  int calls(const std::string& name) const {
-    auto it = log->find(name);
-    return it == log->end() ? 0 : it->second;
-  }
-};
+using vehicles::testsupport::Rig;
 
 const std::string kMobbingPath =
     std::string(VEHICLES_SOURCE_DIR) + "/configs/vehicles/mobbing.json";

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../epuck_ring.h"
 #include "vehicles/behaviors/behaviors.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
@@ -27,12 +28,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kLeft = kPi / 2;    // bearing of a stimulus on the robot's left
 constexpr double kRight = -kPi / 2;  // bearing of a stimulus on the robot's right
 
-// Yaws of the e-puck's eight light / IR proximity sensors ps0..ps7, rad, counter-clockwise from
-// forward. Source: the shared e-puck facts, from the Webots E-puck.proto (R2022b). ps0..ps3 have
-// yaw < 0 (right side), ps4..ps7 yaw > 0 (left side); the ring is not exactly symmetric
-// (e.g. -0.3008 vs 0.2992), which matters for "dead ahead" comparisons below.
-const std::vector<double> kEpuckYaws = {-0.3008, -0.8008, -1.5708, -2.6440,
-                                        2.6392,  1.5708,  0.7992,  0.2992};
+using vehicles::testsupport::kEpuckYaws;
 constexpr double kRingRadius = 0.035;  // m
 
 // Mean over the four left-side sensors of cos(yaw - pi/2), i.e. of sin(yaw) for ps4..ps7:

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../rig.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/sim/builtins.h"
@@ -12,15 +13,7 @@ using Catch::Contains;
 
 namespace {
 
-struct Fixture {
-  std::shared_ptr<testing::CallLog> calls = std::make_shared<testing::CallLog>();
-  Registry registry = [this] {
-    Registry r = builtinRegistry();
-    testing::registerMock(r, calls);
-    return r;
-  }();
-  Controller build(const char* json) { return Controller::fromJson(Json::parse(json), registry); }
-};
+using Fixture = testsupport::Rig;
 
 // Proposes whatever the test sets, to check the controller's clamping.
 class Wild : public Behavior {
@@ -73,8 +66,8 @@ TEST_CASE("unused behaviours are never stepped; used ones once per tick", "[cont
   auto c = f.build(R"({"behaviors": {"used": {"type": "mock"}, "spare": {"type": "mock"}},
                        "arbiter": {"type": "weighted", "inputs": ["used", "used"]}})");
   for (int i = 0; i < 3; ++i) c.step(testing::PerceptBuilder().tick(i).build());
-  CHECK((*f.calls)["used"] == 3);
-  CHECK(f.calls->count("spare") == 0);
+  CHECK((*f.log)["used"] == 3);
+  CHECK(f.log->count("spare") == 0);
 }
 
 TEST_CASE("inline nodes are named by their JSON pointer", "[controller]") {
