@@ -18,11 +18,9 @@ bool isActive(const Arbitration& r, const Input& in) {
   return r.proposal.activation > in.threshold;
 }
 
-// Arbitration result with every input evaluated and nothing active.
-Arbitration inactive(TickContext& ctx, const std::vector<Input>& inputs) {
-  Arbitration out;
-  for (const auto& in : inputs) accumulate(out.contributions, ctx.evaluate(in.node), 0.0);
-  return out;
+// Arbitration result with every input evaluated and nothing active (out arrives cleared).
+void inactive(TickContext& ctx, const std::vector<Input>& inputs, Arbitration& out) {
+  for (const auto& in : inputs) out.add(ctx.evaluate(in.node), 0.0);
 }
 
 std::vector<Input> readInputs(const Params& p, const std::string& key, BuildContext& ctx) {
@@ -44,17 +42,15 @@ std::vector<Input> readInputs(const Params& p, const std::string& key, BuildCont
 class Subsumption : public Arbiter {
  public:
   explicit Subsumption(std::vector<Input> layers) : layers_(std::move(layers)) {}
-  Arbitration arbitrate(TickContext& ctx) override {
-    Arbitration out;
+  void arbitrate(TickContext& ctx, Arbitration& out) override {
     bool won = false;
     for (const auto& layer : layers_) {
       const Arbitration& r = ctx.evaluate(layer.node);
       const bool wins = !won && isActive(r, layer);
       if (wins) out.proposal = r.proposal;
-      accumulate(out.contributions, r, wins ? 1.0 : 0.0);
+      out.add(r, wins ? 1.0 : 0.0);
       won = won || wins;
     }
-    return out;
   }
 
  private:
@@ -66,7 +62,7 @@ class Subsumption : public Arbiter {
 class Weighted : public Arbiter {
  public:
   explicit Weighted(std::vector<Input> inputs) : inputs_(std::move(inputs)) {}
-  Arbitration arbitrate(TickContext& ctx) override {
+  void arbitrate(TickContext& ctx, Arbitration& out) override {
     double total = 0.0, activation = 0.0;
     for (const auto& in : inputs_) {
       const Arbitration& r = ctx.evaluate(in.node);
@@ -74,18 +70,16 @@ class Weighted : public Arbiter {
       total += in.weight * r.proposal.activation;
       activation = std::max(activation, r.proposal.activation);
     }
-    if (!(total > 0.0)) return inactive(ctx, inputs_);
-    Arbitration out;
+    if (!(total > 0.0)) return inactive(ctx, inputs_, out);
     out.proposal.activation = activation;
     for (const auto& in : inputs_) {
       const Arbitration& r = ctx.evaluate(in.node);
       const double share = isActive(r, in) ? in.weight * r.proposal.activation / total : 0.0;
       out.proposal.command.left += share * r.proposal.command.left;
       out.proposal.command.right += share * r.proposal.command.right;
-      accumulate(out.contributions, r, share);
+      out.add(r, share);
     }
     out.proposal.command = clamped(out.proposal.command);
-    return out;
   }
 
  private:
@@ -97,7 +91,7 @@ class Weighted : public Arbiter {
 class WinnerTakeAll : public Arbiter {
  public:
   explicit WinnerTakeAll(std::vector<Input> inputs) : inputs_(std::move(inputs)) {}
-  Arbitration arbitrate(TickContext& ctx) override {
+  void arbitrate(TickContext& ctx, Arbitration& out) override {
     std::size_t best = inputs_.size();
     double best_score = 0.0;
     for (std::size_t i = 0; i < inputs_.size(); ++i) {
@@ -109,13 +103,11 @@ class WinnerTakeAll : public Arbiter {
         best = i;
       }
     }
-    Arbitration out;
     for (std::size_t i = 0; i < inputs_.size(); ++i) {
       const Arbitration& r = ctx.evaluate(inputs_[i].node);
       if (i == best) out.proposal = r.proposal;
-      accumulate(out.contributions, r, i == best ? 1.0 : 0.0);
+      out.add(r, i == best ? 1.0 : 0.0);
     }
-    return out;
   }
 
  private:
@@ -127,17 +119,24 @@ class WinnerTakeAll : public Arbiter {
 class Voting : public Arbiter {
  public:
   Voting(std::vector<Input> inputs, std::vector<Candidate> candidates, double spread)
-      : inputs_(std::move(inputs)), candidates_(std::move(candidates)), spread_(spread) {}
+      : inputs_(std::move(inputs)),
+        candidates_(std::move(candidates)),
+        spread_(spread),
+        results_(inputs_.size(), nullptr),
+        votes_(inputs_.size(), 0.0),
+        best_votes_(inputs_.size(), 0.0) {}
 
-  Arbitration arbitrate(TickContext& ctx) override {
+  void arbitrate(TickContext& ctx, Arbitration& out) override {
     double activation = 0.0;
     bool voting = false;  // some active input has a positive weight
     // Votes are scaled by exp(min d^2 / (2 spread^2)), the same factor for every candidate and
     // input, so that narrow spreads cannot underflow every score to 0; ranks and shares are
     // unchanged by it.
     min_distance2_ = std::numeric_limits<double>::infinity();
-    for (const auto& in : inputs_) {
+    for (std::size_t i = 0; i < inputs_.size(); ++i) {
+      const Input& in = inputs_[i];
       const Arbitration& r = ctx.evaluate(in.node);
+      results_[i] = &r;  // valid for this tick
       if (!isActive(r, in)) continue;
       activation = std::max(activation, r.proposal.activation);
       if (!(in.weight > 0.0)) continue;
@@ -146,31 +145,37 @@ class Voting : public Arbiter {
         min_distance2_ = std::min(min_distance2_, distance2(r.proposal, c));
       }
     }
-    if (!voting) return inactive(ctx, inputs_);
-    // Score every candidate; the first best wins.
+    if (!voting) return inactive(ctx, inputs_, out);
+    // Score every candidate; the first best wins. The best candidate's votes are kept for the
+    // shares.
     std::size_t best = 0;
     double best_score = -1.0;
     for (std::size_t c = 0; c < candidates_.size(); ++c) {
       double score = 0.0;
-      for (const auto& in : inputs_) score += weightedVote(ctx, in, candidates_[c]);
+      for (std::size_t i = 0; i < inputs_.size(); ++i) {
+        votes_[i] = weightedVote(i, candidates_[c]);
+        score += votes_[i];
+      }
       if (score > best_score) {
         best_score = score;
         best = c;
+        best_votes_.swap(votes_);
       }
     }
     const Candidate& winner = candidates_[best];
-    Arbitration out;
     out.proposal = {clamped({winner.speed - winner.turn, winner.speed + winner.turn}), activation};
-    for (const auto& in : inputs_) {
-      const double share = best_score > 0.0 ? weightedVote(ctx, in, winner) / best_score : 0.0;
-      accumulate(out.contributions, ctx.evaluate(in.node), share);
+    for (std::size_t i = 0; i < inputs_.size(); ++i) {
+      // (best_score > 0 means some candidate beat -1, so best_votes_ holds the winner's votes)
+      const double share = best_score > 0.0 ? best_votes_[i] / best_score : 0.0;
+      out.add(*results_[i], share);
     }
-    return out;
   }
 
  private:
-  double weightedVote(TickContext& ctx, const Input& in, const Candidate& c) const {
-    const Arbitration& r = ctx.evaluate(in.node);
+  // Input i's weighted vote for candidate c, this tick.
+  double weightedVote(std::size_t i, const Candidate& c) const {
+    const Input& in = inputs_[i];
+    const Arbitration& r = *results_[i];
     if (!isActive(r, in)) return 0.0;
     const double excess = distance2(r.proposal, c) - min_distance2_;
     return in.weight * r.proposal.activation * std::exp(-excess / (2.0 * spread_ * spread_));
@@ -179,7 +184,11 @@ class Voting : public Arbiter {
   std::vector<Input> inputs_;
   std::vector<Candidate> candidates_;  // speeds outer, turns inner
   double spread_;
-  double min_distance2_ = 0.0;  // this tick's smallest voter-candidate distance squared
+  // Per-tick scratch, sized at construction.
+  double min_distance2_ = 0.0;               // smallest voter-candidate distance squared
+  std::vector<const Arbitration*> results_;  // each input's result
+  std::vector<double> votes_;                // each input's vote for the candidate scored
+  std::vector<double> best_votes_;           // each input's vote for the best candidate so far
 };
 
 // --- state machine --------------------------------------------------------------------------
@@ -212,7 +221,7 @@ class StateMachine : public Arbiter {
         initial_(initial),
         current_(initial) {}
 
-  Arbitration arbitrate(TickContext& ctx) override {
+  void arbitrate(TickContext& ctx, Arbitration& out) override {
     const Percept& p = ctx.percept();
     if (!entered_) {
       entered_s_ = p.time_s;
@@ -236,12 +245,11 @@ class StateMachine : public Arbiter {
       }
     }
     // 3. The state's arbiter decides.
-    Arbitration out = ctx.evaluate(state.input.node);
+    out.assign(ctx.evaluate(state.input.node));
     if (!isActive(out, state.input)) {
       out.proposal = {};
       for (auto& c : out.contributions) c.weight = 0.0;
     }
-    return out;
   }
 
   void reset() override {

@@ -12,6 +12,57 @@ std::string Arbitration::winner() const {
   return best ? best->behavior : std::string();
 }
 
+namespace {
+
+// The longest string std::string holds without allocating (15 in libstdc++).
+std::size_t shortCapacity() { return std::string().capacity(); }
+
+}  // namespace
+
+void Arbitration::clear() {
+  proposal = {};
+  // Names too long for the short-string buffer keep their storage for add; last first, so that
+  // add takes them back in order: when a node traces the same behaviours every tick, each entry
+  // gets the string it had before, already big enough for its name. (Short names are simply
+  // built again: that is cheaper than moving them.)
+  const std::size_t short_capacity = shortCapacity();
+  for (auto it = contributions.rbegin(); it != contributions.rend(); ++it) {
+    if (it->behavior.capacity() > short_capacity) spare_names_.push_back(std::move(it->behavior));
+  }
+  contributions.clear();
+}
+
+void Arbitration::add(const std::string& behavior, double activation, double weight) {
+  // Built in place: a temporary Contribution would copy the name twice.
+  if (behavior.size() <= shortCapacity() || spare_names_.empty()) {
+    contributions.emplace_back(behavior, activation, weight);
+    return;
+  }
+  contributions.emplace_back(std::move(spare_names_.back()), activation, weight);
+  spare_names_.pop_back();
+  contributions.back().behavior = behavior;
+}
+
+void Arbitration::add(const Arbitration& child, double share) {
+  for (const auto& c : child.contributions) {
+    auto it = std::find_if(contributions.begin(), contributions.end(),
+                           [&](const Contribution& o) { return o.behavior == c.behavior; });
+    if (it == contributions.end()) {
+      add(c.behavior, c.activation, c.weight * share);
+    } else {
+      it->activation = std::max(it->activation, c.activation);
+      it->weight += c.weight * share;
+    }
+  }
+}
+
+void Arbitration::assign(const Arbitration& other) {
+  if (&other == this) return;
+  clear();
+  proposal = other.proposal;
+  for (const auto& c : other.contributions) add(c.behavior, c.activation, c.weight);
+}
+
 void accumulate(std::vector<Contribution>& out, const Arbitration& child, double share) {
   for (const auto& c : child.contributions) {
     auto it = std::find_if(out.begin(), out.end(),

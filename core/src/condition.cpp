@@ -239,7 +239,7 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
 
 void Actions::run(TickContext& context) const {
   for (const auto& m : send) {
-    context.send(m);
+    context.sendCopy(m);
     context.memory().sent.insert(m.payload);
   }
   for (const auto& f : set) context.memory().flags.insert(f);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "vehicles/core/errors.h"
 
@@ -194,30 +195,101 @@ class DuplicateKeyCheck {
   std::vector<Frame> frames_;
 };
 
+// Per-tick lists in a Decision that the caller reuses: elements dropped when a list shrinks are
+// kept in a spare list and taken back when it grows, so that their strings' storage survives.
+
+// Shrinks v to size, moving the dropped elements to spare (the first dropped on top).
+template <class T>
+void truncate(std::vector<T>& v, std::size_t size, std::vector<T>& spare) {
+  while (v.size() > size) {
+    spare.push_back(std::move(v.back()));
+    v.pop_back();
+  }
+}
+
+// Appends value to v, assigned into an element taken from spare when there is one.
+template <class T, class U>
+void append(std::vector<T>& v, std::vector<T>& spare, U&& value) {
+  if (spare.empty()) {
+    v.push_back(std::forward<U>(value));
+    return;
+  }
+  v.push_back(std::move(spare.back()));
+  spare.pop_back();
+  v.back() = std::forward<U>(value);
+}
+
+// Sets element used of v to value (assigning over an earlier tick's element when there is one)
+// and counts it.
+template <class T, class U>
+void put(std::vector<T>& v, std::size_t& used, std::vector<T>& spare, U&& value) {
+  if (used < v.size()) {
+    v[used] = std::forward<U>(value);
+  } else {
+    append(v, spare, std::forward<U>(value));
+  }
+  ++used;
+}
+
+// Makes out a copy of src, assigning over out's elements.
+template <class T>
+void copyInto(std::vector<T>& out, const std::vector<T>& src, std::vector<T>& spare) {
+  truncate(out, src.size(), spare);
+  if (out.capacity() < src.size()) out.reserve(src.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = src[i];
+  for (std::size_t i = out.size(); i < src.size(); ++i) append(out, spare, src[i]);
+}
+
+// The contribution with the largest share (first on ties), null when none has a share; the
+// behaviour Arbitration::winner names.
+const Contribution* largestShare(const std::vector<Contribution>& contributions) {
+  const Contribution* best = nullptr;
+  for (const auto& c : contributions) {
+    if (c.weight > 0.0 && (!best || c.weight > best->weight)) best = &c;
+  }
+  return best;
+}
+
 }  // namespace
 
 struct Controller::Impl : TickContext {
   std::vector<Node> nodes;
   Input root;
-  // Per-tick evaluation cache.
+  // Per-tick evaluation cache; each node's result is rebuilt in place every tick, keeping its
+  // storage.
   std::vector<Arbitration> cache;
   std::vector<std::uint64_t> evaluated_in;  // generation in which cache[i] was computed
   std::vector<char> in_progress;
   std::uint64_t generation = 0;
-  // Tick state.
+  // Tick state: the percept and the decision being written (set only inside step). Messages and
+  // state changes are written over the decision's earlier ones in place; the lists are cut to
+  // these counts at the end of the tick.
   const Percept* current = nullptr;
+  Decision* out = nullptr;
+  std::size_t messages = 0;
+  std::size_t changes = 0;
   Memory memory_;
-  std::vector<OutgoingMessage> outbox;
-  std::vector<StateChange> changes;
+  // Elements dropped from a decision's lists, kept for reuse (see truncate / append).
+  std::vector<Contribution> spare_contributions;
+  std::vector<OutgoingMessage> spare_messages;
+  std::vector<StateChange> spare_changes;
 
   const Percept& percept() const override { return *current; }
   Memory& memory() override { return memory_; }
-  void send(OutgoingMessage message) override { outbox.push_back(std::move(message)); }
-  void stateChanged(StateChange change) override { changes.push_back(std::move(change)); }
+  void send(OutgoingMessage message) override {
+    put(out->outbox, messages, spare_messages, std::move(message));
+  }
+  void sendCopy(const OutgoingMessage& message) override {
+    put(out->outbox, messages, spare_messages, message);
+  }
+  void stateChanged(StateChange change) override {
+    put(out->state_changes, changes, spare_changes, std::move(change));
+  }
 
   const Arbitration& evaluate(NodeId id) override {
-    if (id >= nodes.size()) throw std::logic_error("evaluate: no such node");
-    if (evaluated_in[id] == generation) return cache[id];
+    if (id >= evaluated_in.size()) throw std::logic_error("evaluate: no such node");
+    Arbitration& result = cache[id];
+    if (evaluated_in[id] == generation) return result;
     if (in_progress[id]) throw std::logic_error("evaluate: cycle through " + nodes[id].name);
     // Cleared on every exit, so that an exception (e.g. a PerceptError) leaves the node usable.
     struct Guard {
@@ -225,20 +297,28 @@ struct Controller::Impl : TickContext {
       ~Guard() { flag = 0; }
     } guard{in_progress[id] = 1};
     Node& node = nodes[id];
-    Arbitration result;
+    // (cache is never resized during a tick, so result stays valid while inputs are evaluated)
     if (node.behavior) {
-      result.proposal = node.behavior->step(*current);
-      const double a = result.proposal.activation;
-      result.proposal.activation = std::isnan(a) ? 0.0 : std::clamp(a, 0.0, 1.0);
-      result.proposal.command = clamped(result.proposal.command);
-      result.contributions.push_back(
-          {node.name, result.proposal.activation, result.proposal.active() ? 1.0 : 0.0});
+      Proposal p = node.behavior->step(*current);
+      p.activation = std::isnan(p.activation) ? 0.0 : std::clamp(p.activation, 0.0, 1.0);
+      p.command = clamped(p.command);
+      const double weight = p.active() ? 1.0 : 0.0;
+      if (result.contributions.size() == 1) {
+        // Only this function writes the cache: the one entry is this behaviour's, named on its
+        // first evaluation.
+        result.contributions.front().activation = p.activation;
+        result.contributions.front().weight = weight;
+      } else {
+        result.clear();
+        result.add(node.name, p.activation, weight);
+      }
+      result.proposal = p;
     } else {
-      result = node.arbiter->arbitrate(*this);
+      result.clear();
+      node.arbiter->arbitrate(*this, result);
     }
-    cache[id] = std::move(result);
     evaluated_in[id] = generation;
-    return cache[id];
+    return result;
   }
 };
 
@@ -288,27 +368,52 @@ Controller Controller::fromJson(const Json& config, const Registry& registry,
 }
 
 Decision Controller::step(const Percept& percept) {
+  Decision d;
+  step(percept, d);
+  return d;
+}
+
+void Controller::step(const Percept& percept, Decision& out) {
   Impl& s = *impl_;
   ++s.generation;
+  // Cleared on every exit, so that nothing points at the caller's objects between ticks.
+  struct Guard {
+    Impl& s;
+    ~Guard() {
+      s.current = nullptr;
+      s.out = nullptr;
+    }
+  } guard{s};
   s.current = &percept;
-  s.outbox.clear();
-  s.changes.clear();
+  s.out = &out;
+  s.messages = 0;
+  s.changes = 0;
   const Arbitration& result = s.evaluate(s.root.node);
-  Decision d;
+  truncate(out.outbox, s.messages, s.spare_messages);
+  truncate(out.state_changes, s.changes, s.spare_changes);
   const bool active = result.proposal.activation > s.root.threshold;
-  d.activation = active ? result.proposal.activation : 0.0;
-  d.command = active ? clamped(result.proposal.command) : WheelCommand{};
-  d.contributions = result.contributions;
-  if (!active) {
-    for (auto& c : d.contributions) c.weight = 0.0;
+  out.activation = active ? result.proposal.activation : 0.0;
+  out.command = active ? clamped(result.proposal.command) : WheelCommand{};
+  if (s.nodes[s.root.node].arbiter) {
+    // Nothing reads the root's result again this tick, and an arbiter's result is rebuilt from
+    // empty every tick: hand its trace over instead of copying it. (The root gets the
+    // decision's old list, whose storage it reuses next tick; a fresh decision's list is given
+    // the room first, so that the root does not grow its list again.)
+    out.contributions.reserve(result.contributions.size());
+    std::swap(out.contributions, s.cache[s.root.node].contributions);
+  } else {
+    // (a behaviour's cached entry is updated in place, so it must stay the controller's own)
+    copyInto(out.contributions, result.contributions, s.spare_contributions);
   }
-  d.winner = active ? result.winner() : std::string();
-  d.outbox = std::move(s.outbox);
-  d.state_changes = std::move(s.changes);
-  s.outbox = {};
-  s.changes = {};
-  s.current = nullptr;
-  return d;
+  const Contribution* winner = active ? largestShare(out.contributions) : nullptr;
+  if (winner) {
+    out.winner = winner->behavior;
+  } else {
+    out.winner.clear();
+  }
+  if (!active) {
+    for (auto& c : out.contributions) c.weight = 0.0;
+  }
 }
 
 void Controller::reset() {

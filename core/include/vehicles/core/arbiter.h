@@ -29,6 +29,23 @@ struct Arbitration {
 
   // The behaviour with the largest share ("" when nothing was active); ties go to the first.
   std::string winner() const;
+
+  // Building a result in place, as arbiters do each tick. These keep the storage of earlier
+  // ticks (the vector's capacity, the strings of long names), so that a warm controller does
+  // not allocate.
+
+  // Back to no proposal and no contributions.
+  void clear();
+  // Appends one behaviour's contribution (the caller keeps names unique).
+  void add(const std::string& behavior, double activation, double weight);
+  // Adds child's contributions, scaled by share, merging entries of the same behaviour (as
+  // accumulate does).
+  void add(const Arbitration& child, double share);
+  // Becomes a copy of other (proposal and contributions).
+  void assign(const Arbitration& other);
+
+ private:
+  std::vector<std::string> spare_names_;  // names of cleared contributions, for reuse by add
 };
 
 // Adds child's contributions, scaled by share, into out (merging entries of the same behaviour).
@@ -69,6 +86,9 @@ class TickContext {
   // The node's result for this tick; each node is evaluated at most once per tick.
   virtual const Arbitration& evaluate(NodeId node) = 0;
   virtual void send(OutgoingMessage message) = 0;
+  // Sends a copy of message. The default calls send(message); hosts override it to copy into
+  // storage they reuse, so that sending a configured message does not allocate.
+  virtual void sendCopy(const OutgoingMessage& message) { send(message); }
   virtual Memory& memory() = 0;
   virtual void stateChanged(StateChange change) = 0;
 };
@@ -76,7 +96,11 @@ class TickContext {
 class Arbiter {
  public:
   virtual ~Arbiter() = default;
-  virtual Arbitration arbitrate(TickContext& context) = 0;
+  // Fuses this tick's inputs (context.evaluate) into out. out arrives cleared (as after
+  // Arbitration::clear) but keeps its storage from earlier ticks: fill it with out.add and
+  // out.assign, and keep any per-tick scratch in members sized at construction, so that the
+  // controller's steady-state tick does not allocate.
+  virtual void arbitrate(TickContext& context, Arbitration& out) = 0;
   // Back to the state right after construction.
   virtual void reset() {}
   // The current state for state machines, "" for stateless arbiters.

@@ -34,6 +34,10 @@ class Controller {
   ~Controller();
 
   Decision step(const Percept& percept);
+  // The same decision, written into out and reusing its storage (vector capacity and strings)
+  // from earlier ticks: once warm, a tick does not allocate. out's earlier contents are
+  // replaced; if the step throws, out is left valid but unspecified.
+  void step(const Percept& percept, Decision& out);
   void reset();
 
   // Current state of every state machine, "name=state" joined by ", " (just "state" when there

@@ -2,6 +2,8 @@
 // controller commands and what the radio carries. No simulator types here.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -18,8 +20,12 @@ struct WheelCommand {
   friend bool operator==(const WheelCommand&, const WheelCommand&) = default;
 };
 
-// The command with both wheels clamped to [-1, 1] (NaN becomes 0).
-WheelCommand clamped(WheelCommand command);
+// The command with both wheels clamped to [-1, 1] (NaN becomes 0). Inline: every behaviour and
+// arbiter calls it each tick.
+inline WheelCommand clamped(WheelCommand command) {
+  const auto unit = [](double v) { return std::isnan(v) ? 0.0 : std::clamp(v, -1.0, 1.0); };
+  return {unit(command.left), unit(command.right)};
+}
 
 // What a behaviour (or a nested arbiter) wants: a command and how strongly it wants it.
 // activation is in [0, 1]; 0 means "nothing to say" and the command is then ignored.
@@ -36,7 +42,7 @@ struct Message {
   int channel = 1;
   std::string payload;
   int sender = -1;          // robot id of the emitter
-  double distance_m = 0.0;  // emitter-receiver distance at sending time, m
+  double distance_m = 0.0;  // emitter-receiver distance at delivery (start of the next tick), m
 
   friend bool operator==(const Message&, const Message&) = default;
 };
