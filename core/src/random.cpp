@@ -35,10 +35,18 @@ double RandomStream::uniform() { return static_cast<double>(nextU64() >> 11) * 0
 double RandomStream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
 double RandomStream::normal() {
-  // Box-Muller on (0, 1] x [0, 1); one of the pair is used so that each draw costs two words.
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  // Box-Muller on (0, 1] x [0, 1): one pair of uniforms gives two independent normals.
   const double u1 = 1.0 - uniform();
   const double u2 = uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  const double radius = std::sqrt(-2.0 * std::log(u1));
+  const double angle = 2.0 * std::numbers::pi * u2;
+  spare_ = radius * std::sin(angle);
+  has_spare_ = true;
+  return radius * std::cos(angle);
 }
 
 }  // namespace vehicles

@@ -29,11 +29,13 @@ class RandomStream {
   std::uint64_t nextU64();
   double uniform();                      // [0, 1), 53 random bits
   double uniform(double lo, double hi);  // [lo, hi)
-  double normal();                       // standard normal, Box-Muller
+  double normal();  // standard normal: Box-Muller, both values of each pair used in turn
 
  private:
   std::uint64_t key_;
   std::uint64_t counter_ = 0;
+  double spare_ = 0.0;  // the second normal of the last Box-Muller pair
+  bool has_spare_ = false;
 };
 
 }  // namespace vehicles
