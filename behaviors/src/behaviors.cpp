@@ -96,10 +96,15 @@ Proposal AvoidObstacles::step(const Percept& percept) {
     if (y < 0) right = std::max(right, s);
     front = std::max(front, s);
   }
-  if (front <= def_.activation_threshold) return {};
-  double turn = def_.gain * (left - right);
-  if (std::abs(left - right) < 0.05 * front) turn = def_.gain * front;
-  const double forward = def_.speed * (1.0 - front);
+  if (front <= def_.activation_threshold) {
+    turn_sign_ = 0;
+    return {};
+  }
+  // Turn away from the nearer side, harder the nearer the obstacle (a tie turns right), and
+  // keep that direction until the way is clear, so that corners do not make it dither.
+  if (turn_sign_ == 0) turn_sign_ = right > left ? -1 : 1;
+  const double turn = def_.gain * front * turn_sign_;
+  const double forward = def_.speed * std::max(0.0, 1.0 - def_.slowdown * front);
   // turn > 0 turns right (away from an obstacle on the left): left wheel faster.
   return {clamped({forward + turn, forward - turn}), front};
 }
@@ -205,6 +210,8 @@ void registerBehaviors(Registry& registry) {
                                 "forward speed with nothing ahead, fraction of max"),
                   param::number("activation_threshold", 0.05, 0.0, 1.0,
                                 "proximity at or below this is ignored"),
+                  param::number("slowdown", 1.0, 0.0, 1000.0,
+                                "forward = speed * max(0, 1 - slowdown * nearest proximity)"),
                   param::number("field_of_view_rad", kDefaultFieldOfViewRad, 0.0,
                                 2 * std::numbers::pi,
                                 "sensors with |yaw| <= fov / 2 count, rad (default: the front "
@@ -212,7 +219,8 @@ void registerBehaviors(Registry& registry) {
        .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {
          return std::make_unique<AvoidObstacles>(
              AvoidObstaclesDef{p.string("sensor"), p.number("gain"), p.number("speed"),
-                               p.number("activation_threshold"), p.number("field_of_view_rad")});
+                               p.number("activation_threshold"), p.number("field_of_view_rad"),
+                               p.number("slowdown")});
        }});
 
   registry.add({.name = "cruise",

@@ -479,14 +479,15 @@ TEST_CASE("avoid_obstacles turns away from the nearer side", "[behaviors]") {
     CHECK_THAT(p.command.left, WithinAbs(-0.42, 1e-12));
     CHECK_THAT(p.command.right, WithinAbs(0.54, 1e-12));
   }
-  SECTION("both front sensors, left stronger: turn by the difference") {
-    // L = 0.7, R = 0.3, F = 0.7: turn = 0.6 x 0.4 = 0.24, forward = 0.3 x 0.3 = 0.09.
+  SECTION("both front sensors, left stronger: turns right by gain x nearest") {
+    // L = 0.7, R = 0.3, F = 0.7: turn = 0.6 x 0.7 = 0.42 away from the left,
+    // forward = 0.3 x (1 - 0.7) = 0.09 -> left 0.51, right -0.33.
     const Proposal p = avoid->step(proximity({0.3, 0, 0, 0, 0, 0, 0, 0.7}));
-    CHECK_THAT(p.command.left, WithinAbs(0.33, 1e-12));
-    CHECK_THAT(p.command.right, WithinAbs(-0.15, 1e-12));
+    CHECK_THAT(p.command.left, WithinAbs(0.51, 1e-12));
+    CHECK_THAT(p.command.right, WithinAbs(-0.33, 1e-12));
   }
   SECTION("head-on symmetric obstacle: still turns, not stuck") {
-    // L = R = 0.7: |L - R| = 0 < 0.05 x 0.7, so turn = gain x F = 0.42 to the right;
+    // L = R = 0.7: a tie turns right, turn = gain x F = 0.42;
     // forward 0.09 -> left 0.51, right -0.33.
     const Proposal p = avoid->step(proximity({0.7, 0, 0, 0, 0, 0, 0, 0.7}));
     CHECK_THAT(p.command.left, WithinAbs(0.51, 1e-12));
@@ -515,6 +516,38 @@ TEST_CASE("avoid_obstacles turns away from the nearer side", "[behaviors]") {
 
 // The e-puck's side sensors ps2/ps5 sit at |yaw| = 1.5708, 3.7e-6 over pi/2: the default field
 // of view (kDefaultFieldOfViewRad, the same for the struct and the registry) includes them.
+TEST_CASE("avoid_obstacles keeps its turn direction until the way is clear", "[behaviors]") {
+  auto avoid = make({{"type", "avoid_obstacles"}});  // gain 0.6, speed 0.3, threshold 0.05
+  // Obstacle front-left first: it turns right (left wheel faster).
+  CHECK(avoid->step(proximity({0, 0, 0, 0, 0, 0, 0, 0.5})).command.left > 0.1);
+  // Now the right side is nearer, but it keeps turning right: L = 0.2, R = 0.6, F = 0.6,
+  // turn = 0.6 x 0.6 = 0.36 right, forward 0.3 x 0.4 = 0.12 -> left 0.48, right -0.24.
+  Proposal p = avoid->step(proximity({0.6, 0, 0, 0, 0, 0, 0, 0.2}));
+  CHECK_THAT(p.command.left, WithinAbs(0.48, 1e-12));
+  CHECK_THAT(p.command.right, WithinAbs(-0.24, 1e-12));
+  // Once nothing is in view it chooses afresh: the right side now turns it left.
+  CHECK_FALSE(avoid->step(proximity(std::vector<double>(8, 0.0))).active());
+  p = avoid->step(proximity({0.6, 0, 0, 0, 0, 0, 0, 0.2}));
+  CHECK_THAT(p.command.left, WithinAbs(-0.24, 1e-12));
+  CHECK_THAT(p.command.right, WithinAbs(0.48, 1e-12));
+  // reset() forgets the direction too.
+  avoid->step(proximity({0, 0, 0, 0, 0, 0, 0, 0.5}));
+  avoid->reset();
+  CHECK(avoid->step(proximity({0.6, 0, 0, 0, 0, 0, 0, 0.2})).command.right > 0.1);
+}
+
+TEST_CASE("avoid_obstacles slowdown scales the braking", "[behaviors]") {
+  // slowdown 4, F = 0.2: forward = 0.3 x max(0, 1 - 0.8) = 0.06; turn = 0.6 x 0.2 = 0.12.
+  auto avoid = make({{"type", "avoid_obstacles"}, {"slowdown", 4.0}});
+  const Proposal p = avoid->step(proximity({0, 0, 0, 0, 0, 0, 0, 0.2}));
+  CHECK_THAT(p.command.left, WithinAbs(0.18, 1e-12));
+  CHECK_THAT(p.command.right, WithinAbs(-0.06, 1e-12));
+  // slowdown 10 at F = 0.2 would give a negative forward: it stops instead.
+  auto hard = make({{"type", "avoid_obstacles"}, {"slowdown", 10.0}});
+  const Proposal q = hard->step(proximity({0, 0, 0, 0, 0, 0, 0, 0.2}));
+  CHECK_THAT(q.command.left + q.command.right, WithinAbs(0.0, 1e-12));
+}
+
 TEST_CASE("avoid_obstacles: the default field of view includes the side sensors", "[behaviors]") {
   const Percept side = proximity({0, 0, 0, 0, 0, 0.9, 0, 0});  // ps5, yaw 1.5708
   vb::AvoidObstacles direct{vb::AvoidObstaclesDef{}};

@@ -69,20 +69,24 @@ struct AvoidObstaclesDef {
   double speed = 0.3;                  // forward speed with nothing ahead, fraction of max
   double activation_threshold = 0.05;  // ignore proximity at or below this
   double field_of_view_rad = kDefaultFieldOfViewRad;  // sensors with |yaw| <= fov / 2 count
+  double slowdown = 1.0;                              // forward = speed * max(0, 1 - slowdown * F)
 };
 
 // Gentle obstacle avoidance: turns away from the nearer side and slows with the nearest
 // obstacle ahead. L, R = strongest left / right proximity in view, F = strongest overall:
-// turn = gain (L - R) (gain F, to the right, when |L - R| < 0.05 F so that a head-on obstacle
-// is escaped), forward = speed (1 - F); activation = F (0 when F <= threshold).
+// turn = gain F away from the larger of L and R (to the right on a tie; the direction is kept
+// until nothing is in view, so corners cannot make it dither), forward =
+// speed max(0, 1 - slowdown F); activation = F (0 when F <= threshold).
 class AvoidObstacles : public Behavior {
  public:
   explicit AvoidObstacles(AvoidObstaclesDef def) : def_(std::move(def)) {}
   Proposal step(const Percept& percept) override;
+  void reset() override { turn_sign_ = 0; }
   std::vector<std::string> sensorGroups() const override { return {def_.sensor}; }
 
  private:
   AvoidObstaclesDef def_;
+  int turn_sign_ = 0;  // +1 right, -1 left while an obstacle is in view; 0 when clear
 };
 
 // Constant forward speed with a constant activation.
