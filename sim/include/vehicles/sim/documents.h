@@ -1,0 +1,23 @@
+// Every kind of JSON document the tool reads, recognised by its keys: vehicles and bare
+// controllers, percept scripts, robot models and scenarios.
+#pragma once
+
+#include <string>
+
+#include "vehicles/core/registry.h"
+
+namespace vehicles::sim {
+
+enum class DocumentKind { Vehicle, Controller, PerceptScript, RobotModel, Scenario };
+
+// The kind of a document by its keys; ConfigError when none fits.
+DocumentKind documentKind(const Json& document, const std::string& file);
+
+// Loads and fully checks a file of any kind (a scenario is built, with its robot models and
+// vehicles); returns a one-line summary. Throws ConfigError.
+std::string validateFile(const std::string& path, const Registry& registry);
+
+// The JSON Schema (draft-07) of every document kind.
+Json fullSchema(const Registry& registry);
+
+}  // namespace vehicles::sim

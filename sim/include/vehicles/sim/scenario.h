@@ -1,0 +1,73 @@
+// Scenario files: an arena, boxes, lights and robots (given, or placed by a seeded generator),
+// with robot-model and vehicle references resolved relative to the scenario file.
+//
+//   {"arena": {"width_m": 1, "height_m": 1}, "dt_s": 0.032, "duration_s": 60, "seed": 7,
+//    "robot": "../robots/epuck.json", "vehicle": "../vehicles/fear_2a.json",
+//    "boxes": [{"x_m": 0.3, "y_m": 0.7, "yaw_rad": 0.4, "size_x_m": 0.1, "size_y_m": 0.1}],
+//    "lights": [{"x_m": 0.5, "y_m": 0.5, "intensity": 2}],
+//    "robots": [{"x_m": 0.2, "y_m": 0.2, "yaw_rad": 0}],
+//    "generate": {"robots": 10, "boxes": 3, "lights": 1, "clearance_m": 0.05}}
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vehicles/sim/world.h"
+
+namespace vehicles::sim {
+
+struct RobotSpec {
+  Pose pose;
+  std::string model;    // robot model file (absolute or relative to the working directory)
+  std::string vehicle;  // vehicle or controller file; "" when vehicle_json is used
+  Json vehicle_json;    // an inline vehicle/controller document (null when from a file)
+};
+
+// What the generator places, after the scenario's explicit objects.
+struct GeneratorDef {
+  int robots = 0;
+  int boxes = 0;
+  int lights = 0;
+  double clearance_m = 0.05;       // between any two placed objects
+  double wall_clearance_m = 0.05;  // from the walls
+  Box box;                         // size and height of generated boxes (position drawn)
+  bool random_box_yaw = true;
+  Light light;  // generated lights copy this (position drawn)
+};
+
+struct Scenario {
+  std::string file;  // where it was loaded from ("" inline)
+  WorldDef world;
+  double duration_s = 60.0;
+  std::vector<RobotSpec> robots;  // explicit and generated
+};
+
+// Parses a scenario; seed and duration_s may be overridden (the generator uses the seed).
+// Throws ConfigError naming file and pointer, also for unplaceable generated objects.
+Scenario scenarioFromJson(const Json& document, const std::string& file,
+                          std::optional<std::uint64_t> seed = {},
+                          std::optional<double> duration_s = {});
+Scenario loadScenario(const std::string& path, std::optional<std::uint64_t> seed = {},
+                      std::optional<double> duration_s = {});
+
+// Places objects with the generator; the same seed gives the same placements. Appends to
+// world.boxes / world.lights / robots. Throws std::runtime_error when the arena is too crowded.
+void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
+              std::vector<RobotSpec>& robots, const RobotSpec& robot_template,
+              double robot_radius_m);
+
+// Builds the world: loads every robot model and vehicle once (cached by path).
+World buildWorld(const Scenario& scenario, const Registry& registry);
+
+// The scenario with every object explicit (no generator), doubles written exactly; loading it
+// back (from relative_to) gives the same world.
+// Paths are written relative to directory relative_to ("" keeps them absolute).
+Json scenarioToJson(const Scenario& scenario, const std::string& relative_to = "");
+
+// JSON Schema (draft-07) of a scenario document.
+Json scenarioSchema();
+
+}  // namespace vehicles::sim

@@ -1,0 +1,453 @@
+#include "vehicles/sim/scenario.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "json_read.h"
+#include "vehicles/core/random.h"
+
+namespace vehicles::sim {
+
+namespace fs = std::filesystem;
+using detail::kInf;
+
+namespace {
+
+std::string resolve(const std::string& base_file, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(base_file).parent_path() / p;
+  return fs::absolute(p).lexically_normal().string();
+}
+
+Box readBox(const Json& v, const JsonPointer& at, const Box& def, bool position) {
+  requireObject(v, at, "a box object");
+  rejectUnknownKeys(v, at, {"x_m", "y_m", "yaw_rad", "size_x_m", "size_y_m", "height_m", "doc"},
+                    "a box");
+  Box b = def;
+  if (position) {
+    b.x_m = detail::requiredNumber(v, at, "x_m", -kInf, kInf);
+    b.y_m = detail::requiredNumber(v, at, "y_m", -kInf, kInf);
+  }
+  b.yaw_rad =
+      detail::number(v, at, "yaw_rad", def.yaw_rad, -4 * std::numbers::pi, 4 * std::numbers::pi);
+  b.size_x_m = detail::number(v, at, "size_x_m", def.size_x_m, 1e-4, kInf);
+  b.size_y_m = detail::number(v, at, "size_y_m", def.size_y_m, 1e-4, kInf);
+  b.height_m = detail::number(v, at, "height_m", def.height_m, 0.0, kInf);
+  return b;
+}
+
+Light readLight(const Json& v, const JsonPointer& at, const Light& def, bool position) {
+  requireObject(v, at, "a light object");
+  rejectUnknownKeys(v, at, {"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient", "doc"},
+                    "a light");
+  Light l = def;
+  if (position) {
+    l.x_m = detail::requiredNumber(v, at, "x_m", -kInf, kInf);
+    l.y_m = detail::requiredNumber(v, at, "y_m", -kInf, kInf);
+  }
+  l.z_m = detail::number(v, at, "z_m", def.z_m, -kInf, kInf);
+  l.intensity = detail::number(v, at, "intensity", def.intensity, 0.0, kInf);
+  l.ambient = detail::number(v, at, "ambient", def.ambient, 0.0, kInf);
+  if (v.contains("attenuation")) {
+    const Json& a = v["attenuation"];
+    if (!a.is_array() || a.size() != 3) {
+      throw ConfigError("", (at / "attenuation").to_string(), "[a0, a1, a2]", describe(a));
+    }
+    for (std::size_t k = 0; k < 3; ++k) {
+      l.attenuation[k] = readNumber(a[k], at / "attenuation" / k, 0.0, kInf);
+    }
+    if (l.attenuation[0] == 0 && l.attenuation[1] == 0 && l.attenuation[2] == 0) {
+      throw ConfigError("", (at / "attenuation").to_string(),
+                        "attenuation with a positive coefficient", "[0, 0, 0]");
+    }
+  }
+  return l;
+}
+
+bool inside(const WorldDef& w, double x, double y, double margin) {
+  return x >= margin && y >= margin && x <= w.width_m - margin && y <= w.height_m - margin;
+}
+
+// Distance from a point to a box (0 inside).
+double pointBoxDistance(double x, double y, const Box& b) {
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
+  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
+  const double dx = std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0);
+  const double dy = std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0);
+  return std::hypot(dx, dy);
+}
+
+double boxRadius(const Box& b) { return 0.5 * std::hypot(b.size_x_m, b.size_y_m); }
+
+}  // namespace
+
+void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
+              std::vector<RobotSpec>& robots, const RobotSpec& robot_template,
+              double robot_radius_m) {
+  RandomStream rng(seed, 0, 0, "world-generation");
+  constexpr int kAttempts = 100000;
+  auto fail = [](const std::string& what, int index) {
+    throw std::runtime_error("cannot place " + what + " " + std::to_string(index) + " after " +
+                             std::to_string(kAttempts) +
+                             " attempts: the arena is too crowded for these clearances");
+  };
+  const double c = gen.clearance_m;
+  // Lights: points on the floor, clear of the walls and of every box.
+  for (int k = 0; k < gen.lights; ++k) {
+    int attempt = 0;
+    for (; attempt < kAttempts; ++attempt) {
+      const double x = rng.uniform(0, world.width_m), y = rng.uniform(0, world.height_m);
+      if (!inside(world, x, y, gen.wall_clearance_m)) continue;
+      bool clear = true;
+      for (const Box& b : world.boxes) clear = clear && pointBoxDistance(x, y, b) > c;
+      if (!clear) continue;
+      Light l = gen.light;
+      l.x_m = x;
+      l.y_m = y;
+      world.lights.push_back(l);
+      break;
+    }
+    if (attempt == kAttempts) fail("light", k);
+  }
+  // Boxes: their circumscribed circles keep clearance from walls and boxes; they keep clearance
+  // from lights and from robots given explicitly, too.
+  for (int k = 0; k < gen.boxes; ++k) {
+    int attempt = 0;
+    for (; attempt < kAttempts; ++attempt) {
+      Box b = gen.box;
+      b.x_m = rng.uniform(0, world.width_m);
+      b.y_m = rng.uniform(0, world.height_m);
+      b.yaw_rad = gen.random_box_yaw ? rng.uniform(-std::numbers::pi, std::numbers::pi) : 0.0;
+      const double r = boxRadius(b);
+      if (!inside(world, b.x_m, b.y_m, r + gen.wall_clearance_m)) continue;
+      bool clear = true;
+      for (const Box& o : world.boxes) {
+        clear = clear && std::hypot(o.x_m - b.x_m, o.y_m - b.y_m) > r + boxRadius(o) + c;
+      }
+      for (const Light& l : world.lights) clear = clear && pointBoxDistance(l.x_m, l.y_m, b) > c;
+      // Robots given explicitly are already in place.
+      for (const RobotSpec& o : robots) {
+        clear = clear && pointBoxDistance(o.pose.x_m, o.pose.y_m, b) > robot_radius_m + c;
+      }
+      if (!clear) continue;
+      world.boxes.push_back(b);
+      break;
+    }
+    if (attempt == kAttempts) fail("box", k);
+  }
+  // Robots: discs clear of walls, boxes and each other; uniform random headings.
+  for (int k = 0; k < gen.robots; ++k) {
+    int attempt = 0;
+    for (; attempt < kAttempts; ++attempt) {
+      RobotSpec spec = robot_template;
+      spec.pose.x_m = rng.uniform(0, world.width_m);
+      spec.pose.y_m = rng.uniform(0, world.height_m);
+      spec.pose.yaw_rad = rng.uniform(-std::numbers::pi, std::numbers::pi);
+      const double x = spec.pose.x_m, y = spec.pose.y_m;
+      if (!inside(world, x, y, robot_radius_m + gen.wall_clearance_m)) continue;
+      bool clear = true;
+      for (const Box& b : world.boxes)
+        clear = clear && pointBoxDistance(x, y, b) > robot_radius_m + c;
+      for (const RobotSpec& o : robots) {
+        clear = clear && std::hypot(o.pose.x_m - x, o.pose.y_m - y) > 2 * robot_radius_m + c;
+      }
+      if (!clear) continue;
+      robots.push_back(std::move(spec));
+      break;
+    }
+    if (attempt == kAttempts) fail("robot", k);
+  }
+}
+
+Scenario scenarioFromJson(const Json& document, const std::string& file,
+                          std::optional<std::uint64_t> seed, std::optional<double> duration_s) {
+  try {
+    const JsonPointer root;
+    requireObject(document, root, "a scenario object");
+    rejectUnknownKeys(
+        document, root,
+        {"$schema", "description", "arena", "ambient_irradiance", "dt_s", "duration_s", "seed",
+         "threads", "robot", "vehicle", "boxes", "lights", "robots", "generate"},
+        "a scenario");
+    Scenario s;
+    s.file = file;
+    WorldDef& w = s.world;
+    if (!document.contains("arena")) {
+      throw ConfigError("", "/arena", "the scenario's arena {\"width_m\", \"height_m\"}",
+                        "no such key");
+    }
+    {
+      const Json& a = document["arena"];
+      const JsonPointer at("/arena");
+      requireObject(a, at, "an arena object {width_m, height_m}");
+      rejectUnknownKeys(a, at, {"width_m", "height_m", "wall_height_m", "doc"}, "an arena");
+      w.width_m = detail::number(a, at, "width_m", 1.0, 1e-3, 1e6);
+      w.height_m = detail::number(a, at, "height_m", 1.0, 1e-3, 1e6);
+      w.wall_height_m = detail::number(a, at, "wall_height_m", 0.1, 0.0, kInf);
+    }
+    w.dt_s = detail::number(document, root, "dt_s", 0.032, 1e-6, 10.0);
+    w.ambient_irradiance = detail::number(document, root, "ambient_irradiance", 0.0, 0.0, kInf);
+    s.duration_s =
+        duration_s ? *duration_s : detail::number(document, root, "duration_s", 60.0, 0.0, 1e9);
+    w.seed = seed ? *seed
+                  : static_cast<std::uint64_t>(
+                        detail::integer(document, root, "seed", 0, 0, (1ll << 53)));
+    w.threads = static_cast<int>(detail::integer(document, root, "threads", 1, 1, 256));
+    RobotSpec base;
+    if (document.contains("robot")) {
+      base.model =
+          resolve(file, readString(document["robot"], JsonPointer("/robot"), "a robot model file"));
+    }
+    if (document.contains("vehicle")) {
+      const Json& v = document["vehicle"];
+      if (v.is_string()) {
+        base.vehicle = resolve(file, v.get<std::string>());
+      } else if (v.is_object()) {
+        base.vehicle_json = v;
+      } else {
+        throw ConfigError("", "/vehicle", "a vehicle file name or an inline vehicle object",
+                          describe(v));
+      }
+    }
+    for (const char* key : {"boxes", "lights", "robots"}) {
+      if (document.contains(key) && !document[key].is_array()) {
+        throw ConfigError("", std::string("/") + key, "an array", describe(document[key]));
+      }
+    }
+    if (document.contains("boxes")) {
+      for (std::size_t i = 0; i < document["boxes"].size(); ++i) {
+        w.boxes.push_back(readBox(document["boxes"][i], JsonPointer("/boxes") / i, Box{}, true));
+      }
+    }
+    if (document.contains("lights")) {
+      for (std::size_t i = 0; i < document["lights"].size(); ++i) {
+        w.lights.push_back(
+            readLight(document["lights"][i], JsonPointer("/lights") / i, Light{}, true));
+      }
+    }
+    if (document.contains("robots")) {
+      for (std::size_t i = 0; i < document["robots"].size(); ++i) {
+        const Json& r = document["robots"][i];
+        const JsonPointer at = JsonPointer("/robots") / i;
+        requireObject(r, at, "a robot object {x_m, y_m, yaw_rad}");
+        rejectUnknownKeys(r, at, {"x_m", "y_m", "yaw_rad", "robot", "vehicle", "doc"}, "a robot");
+        RobotSpec spec = base;
+        spec.pose = {
+            detail::requiredNumber(r, at, "x_m", -kInf, kInf),
+            detail::requiredNumber(r, at, "y_m", -kInf, kInf),
+            detail::number(r, at, "yaw_rad", 0.0, -4 * std::numbers::pi, 4 * std::numbers::pi)};
+        if (r.contains("robot")) {
+          spec.model = resolve(file, readString(r["robot"], at / "robot", "a robot model file"));
+        }
+        if (r.contains("vehicle")) {
+          if (r["vehicle"].is_object()) {
+            spec.vehicle.clear();
+            spec.vehicle_json = r["vehicle"];
+          } else {
+            spec.vehicle =
+                resolve(file, readString(r["vehicle"], at / "vehicle", "a vehicle file"));
+            spec.vehicle_json = nullptr;
+          }
+        }
+        s.robots.push_back(std::move(spec));
+      }
+    }
+    if (document.contains("generate")) {
+      const Json& g = document["generate"];
+      const JsonPointer at("/generate");
+      requireObject(g, at, "a generator object");
+      rejectUnknownKeys(g, at,
+                        {"robots", "boxes", "lights", "clearance_m", "wall_clearance_m", "box",
+                         "random_box_yaw", "light", "robot_radius_m", "doc"},
+                        "a generator");
+      GeneratorDef gen;
+      gen.robots = static_cast<int>(detail::integer(g, at, "robots", 0, 0, 1000000));
+      gen.boxes = static_cast<int>(detail::integer(g, at, "boxes", 0, 0, 1000000));
+      gen.lights = static_cast<int>(detail::integer(g, at, "lights", 0, 0, 100000));
+      gen.clearance_m = detail::number(g, at, "clearance_m", 0.05, 0.0, kInf);
+      gen.wall_clearance_m = detail::number(g, at, "wall_clearance_m", 0.05, 0.0, kInf);
+      gen.random_box_yaw = detail::boolean(g, at, "random_box_yaw", true);
+      if (g.contains("box")) gen.box = readBox(g["box"], at / "box", Box{}, false);
+      if (g.contains("light")) gen.light = readLight(g["light"], at / "light", Light{}, false);
+      const double radius = detail::number(g, at, "robot_radius_m", 0.037, 1e-4, kInf);
+      try {
+        generate(gen, w.seed, w, s.robots, base, radius);
+      } catch (const std::runtime_error& e) {
+        throw ConfigError("", at.to_string(), "objects that fit in the arena", e.what());
+      }
+    }
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      if (s.robots[i].vehicle.empty() && s.robots[i].vehicle_json.is_null()) {
+        throw ConfigError("", (JsonPointer("/robots") / i).to_string(),
+                          "a vehicle for every robot (\"vehicle\" here or at the top)", "none");
+      }
+    }
+    return s;
+  } catch (const ConfigError& e) {
+    throw e.file().empty() ? e.inFile(file) : e;
+  }
+}
+
+Scenario loadScenario(const std::string& path, std::optional<std::uint64_t> seed,
+                      std::optional<double> duration_s) {
+  return scenarioFromJson(loadJsonFile(path), path, seed, duration_s);
+}
+
+World buildWorld(const Scenario& scenario, const Registry& registry) {
+  World world(scenario.world);
+  std::map<std::string, std::shared_ptr<const RobotModel>> models;
+  std::map<std::string, Json> vehicles;
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+    const RobotSpec& spec = scenario.robots[i];
+    const std::string where = (JsonPointer("/robots") / i).to_string();
+    // The vehicle (a file or inline) may name its robot model; the scenario's takes precedence.
+    Json doc;
+    std::string vehicle_file = spec.vehicle.empty() ? scenario.file : spec.vehicle;
+    if (!spec.vehicle.empty()) {
+      auto it = vehicles.find(spec.vehicle);
+      if (it == vehicles.end())
+        it = vehicles.emplace(spec.vehicle, loadJsonFile(spec.vehicle)).first;
+      doc = it->second;
+    } else {
+      doc = spec.vehicle_json;
+    }
+    std::string model_file = spec.model;
+    if (model_file.empty() && doc.is_object() && doc.contains("robot") &&
+        doc["robot"].is_string()) {
+      model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
+    }
+    if (model_file.empty()) {
+      throw ConfigError(scenario.file, where,
+                        "a robot model (\"robot\" in the scenario, the robot or its vehicle)",
+                        "none");
+    }
+    auto m = models.find(model_file);
+    if (m == models.end()) {
+      m = models
+              .emplace(model_file, std::make_shared<const RobotModel>(
+                                       robotModelFromJson(loadJsonFile(model_file), model_file)))
+              .first;
+    }
+    Controller controller = controllerFromDocument(doc, registry, vehicle_file);
+    try {
+      world.addRobot(m->second, spec.pose, std::move(controller));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(scenario.file, where, "a robot that fits its world", e.what());
+    }
+  }
+  return world;
+}
+
+Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
+  auto path = [&](const std::string& p) {
+    return relative_to.empty() ? p : fs::relative(p, relative_to).string();
+  };
+  const WorldDef& w = s.world;
+  Json boxes = Json::array(), lights = Json::array(), robots = Json::array();
+  for (const Box& b : w.boxes) {
+    boxes.push_back({{"x_m", b.x_m},
+                     {"y_m", b.y_m},
+                     {"yaw_rad", b.yaw_rad},
+                     {"size_x_m", b.size_x_m},
+                     {"size_y_m", b.size_y_m},
+                     {"height_m", b.height_m}});
+  }
+  for (const Light& l : w.lights) {
+    lights.push_back({{"x_m", l.x_m},
+                      {"y_m", l.y_m},
+                      {"z_m", l.z_m},
+                      {"intensity", l.intensity},
+                      {"attenuation", l.attenuation},
+                      {"ambient", l.ambient}});
+  }
+  for (const RobotSpec& r : s.robots) {
+    Json j = {{"x_m", r.pose.x_m}, {"y_m", r.pose.y_m}, {"yaw_rad", r.pose.yaw_rad}};
+    if (!r.model.empty()) j["robot"] = path(r.model);
+    if (!r.vehicle.empty()) {
+      j["vehicle"] = path(r.vehicle);
+    } else {
+      j["vehicle"] = r.vehicle_json;
+    }
+    robots.push_back(j);
+  }
+  return {{"arena",
+           {{"width_m", w.width_m}, {"height_m", w.height_m}, {"wall_height_m", w.wall_height_m}}},
+          {"ambient_irradiance", w.ambient_irradiance},
+          {"dt_s", w.dt_s},
+          {"duration_s", s.duration_s},
+          {"seed", w.seed},
+          {"threads", w.threads},
+          {"boxes", boxes},
+          {"lights", lights},
+          {"robots", robots}};
+}
+
+Json scenarioSchema() {
+  const Json number = {{"type", "number"}};
+  const Json nonneg = {{"type", "number"}, {"minimum", 0}};
+  const Json positive = {{"type", "number"}, {"exclusiveMinimum", 0}};
+  const Json doc = {{"type", "string"}};
+  const Json box_props = {
+      {"x_m", number},        {"y_m", number},      {"yaw_rad", number}, {"size_x_m", positive},
+      {"size_y_m", positive}, {"height_m", nonneg}, {"doc", doc}};
+  const Json light_props = {
+      {"x_m", number},
+      {"y_m", number},
+      {"z_m", number},
+      {"intensity", nonneg},
+      {"attenuation", {{"type", "array"}, {"minItems", 3}, {"maxItems", 3}, {"items", nonneg}}},
+      {"ambient", nonneg},
+      {"doc", doc}};
+  auto object = [](Json props, Json required) {
+    return Json{{"type", "object"},
+                {"additionalProperties", false},
+                {"properties", std::move(props)},
+                {"required", std::move(required)}};
+  };
+  const Json vehicle = {{"anyOf",
+                         {{{"type", "string"}},
+                          {{"$ref", "#/definitions/vehicle"}},
+                          {{"$ref", "#/definitions/controller"}}}}};
+  const Json count = {{"type", "integer"}, {"minimum", 0}};
+  return object({{"$schema", doc},
+                 {"description", doc},
+                 {"arena", object({{"width_m", positive},
+                                   {"height_m", positive},
+                                   {"wall_height_m", nonneg},
+                                   {"doc", doc}},
+                                  Json::array())},
+                 {"ambient_irradiance", nonneg},
+                 {"dt_s", positive},
+                 {"duration_s", nonneg},
+                 {"seed", count},
+                 {"threads", {{"type", "integer"}, {"minimum", 1}}},
+                 {"robot", doc},
+                 {"vehicle", vehicle},
+                 {"boxes", {{"type", "array"}, {"items", object(box_props, {"x_m", "y_m"})}}},
+                 {"lights", {{"type", "array"}, {"items", object(light_props, {"x_m", "y_m"})}}},
+                 {"robots",
+                  {{"type", "array"},
+                   {"items", object({{"x_m", number},
+                                     {"y_m", number},
+                                     {"yaw_rad", number},
+                                     {"robot", doc},
+                                     {"vehicle", vehicle},
+                                     {"doc", doc}},
+                                    {"x_m", "y_m"})}}},
+                 {"generate", object({{"robots", count},
+                                      {"boxes", count},
+                                      {"lights", count},
+                                      {"clearance_m", nonneg},
+                                      {"wall_clearance_m", nonneg},
+                                      {"random_box_yaw", {{"type", "boolean"}}},
+                                      {"robot_radius_m", positive},
+                                      {"box", object(box_props, Json::array())},
+                                      {"light", object(light_props, Json::array())},
+                                      {"doc", doc}},
+                                     Json::array())}},
+                Json::array({"arena"}));
+}
+
+}  // namespace vehicles::sim

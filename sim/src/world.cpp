@@ -1,0 +1,876 @@
+#include "vehicles/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <thread>
+
+#include "vehicles/core/errors.h"
+#include "vehicles/core/random.h"
+
+namespace vehicles::sim {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// --- a fixed pool of worker threads for the parallel phases ---------------------------------
+
+// Runs fn(begin, end) over [0, n) split into one contiguous chunk per thread. Each robot's work
+// only reads the frozen snapshot and writes its own slot, so the split never changes results.
+class ThreadPool {
+ public:
+  explicit ThreadPool(int threads) {
+    for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { work(i); });
+  }
+  ~ThreadPool() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+      ++generation_;
+    }
+    wake_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  int size() const { return static_cast<int>(workers_.size()) + 1; }
+
+  void run(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn) {
+    if (workers_.empty() || n < 2) {
+      fn(0, n);
+      return;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      job_ = &fn;
+      n_ = n;
+      pending_ = static_cast<int>(workers_.size());
+      ++generation_;
+    }
+    wake_.notify_all();
+    chunk(0, fn);
+    std::unique_lock lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+    job_ = nullptr;
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  void chunk(int index, const std::function<void(std::size_t, std::size_t)>& fn) {
+    const std::size_t parts = static_cast<std::size_t>(size());
+    const std::size_t begin = n_ * static_cast<std::size_t>(index) / parts;
+    const std::size_t end = n_ * (static_cast<std::size_t>(index) + 1) / parts;
+    fn(begin, end);
+  }
+  void work(int index) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      const std::function<void(std::size_t, std::size_t)>* job;
+      {
+        std::unique_lock lock(mutex_);
+        wake_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_) return;
+        job = job_;
+      }
+      try {
+        chunk(index, *job);
+      } catch (...) {
+        std::lock_guard lock(mutex_);
+        if (!error_) error_ = std::current_exception();
+      }
+      std::lock_guard lock(mutex_);
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  const std::function<void(std::size_t, std::size_t)>* job_ = nullptr;
+  std::size_t n_ = 0;
+  int pending_ = 0;
+  std::uint64_t generation_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+// --- geometry -------------------------------------------------------------------------------
+
+// sqrt(x^2 + y^2) without std::hypot's overflow care (the values here are metres).
+inline double length(double x, double y) { return std::sqrt(x * x + y * y); }
+
+// Entry distance t >= 0 of the ray (ox, oy) + t (dx, dy) into the disc, or +inf.
+double rayDisc(double ox, double oy, double dx, double dy, double cx, double cy, double r) {
+  const double fx = ox - cx, fy = oy - cy;
+  const double b = fx * dx + fy * dy;
+  const double c = fx * fx + fy * fy - r * r;
+  if (c <= 0.0) return 0.0;  // starts inside
+  const double disc = b * b - c;
+  if (disc < 0.0 || b > 0.0) return std::numeric_limits<double>::infinity();
+  return -b - std::sqrt(disc);
+}
+
+// A box with its orientation's cosine and sine precomputed.
+struct BoxFrame {
+  double x, y, c, s, hx, hy, top;
+};
+
+BoxFrame frameOf(const Box& b) {
+  return {b.x_m,
+          b.y_m,
+          std::cos(b.yaw_rad),
+          std::sin(b.yaw_rad),
+          0.5 * b.size_x_m,
+          0.5 * b.size_y_m,
+          b.height_m};
+}
+
+// Entry distance t >= 0 of the ray into the oriented box, or +inf (slab method in box frame).
+double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
+  const double c = b.c, s = b.s;
+  const double px = c * (ox - b.x) + s * (oy - b.y);
+  const double py = -s * (ox - b.x) + c * (oy - b.y);
+  const double qx = c * dx + s * dy, qy = -s * dx + c * dy;
+  const double hx = b.hx, hy = b.hy;
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 2; ++axis) {
+    const double p = axis ? py : px, q = axis ? qy : qx, h = axis ? hy : hx;
+    if (std::abs(q) < 1e-300) {
+      if (p < -h || p > h) return std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double a = (-h - p) / q, z = (h - p) / q;
+    if (a > z) std::swap(a, z);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, z);
+    if (t0 > t1) return std::numeric_limits<double>::infinity();
+  }
+  return t0;
+}
+
+// Closest point of the box to (x, y): returns the push-out vector needed to keep a disc of
+// radius r outside the box (zero when it already is).
+bool discBoxPush(double x, double y, double r, const BoxFrame& b, double& push_x, double& push_y) {
+  const double c = b.c, s = b.s;
+  const double lx = c * (x - b.x) + s * (y - b.y);
+  const double ly = -s * (x - b.x) + c * (y - b.y);
+  const double hx = b.hx, hy = b.hy;
+  double nx, ny;  // push in the box frame
+  if (std::abs(lx) < hx && std::abs(ly) < hy) {
+    // Centre inside: leave through the nearest face.
+    const double ex = hx - std::abs(lx), ey = hy - std::abs(ly);
+    if (ex < ey) {
+      nx = std::copysign(ex + r, lx == 0.0 ? 1.0 : lx);
+      ny = 0.0;
+    } else {
+      nx = 0.0;
+      ny = std::copysign(ey + r, ly == 0.0 ? 1.0 : ly);
+    }
+  } else {
+    const double cx = std::clamp(lx, -hx, hx), cy = std::clamp(ly, -hy, hy);
+    const double ex = lx - cx, ey = ly - cy;
+    const double d = length(ex, ey);
+    if (d >= r) return false;
+    nx = ex / d * (r - d);
+    ny = ey / d * (r - d);
+  }
+  push_x = c * nx - s * ny;
+  push_y = s * nx + c * ny;
+  return true;
+}
+
+double wrapAngle(double a) {
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a < 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+// A uniform grid over the arena holding item indices per cell (compressed rows).
+struct Grid {
+  double cell_m = 1.0;
+  int nx = 1, ny = 1;
+  std::vector<std::uint32_t> start;  // per cell, into items; size nx * ny + 1
+  std::vector<std::uint32_t> items;
+  std::vector<std::uint32_t> count;  // scratch
+
+  void setup(double width_m, double height_m, double cell_m_min) {
+    cell_m = std::max(cell_m_min, 1e-3);
+    nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
+    ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
+    start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
+    count.assign(static_cast<std::size_t>(nx) * ny, 0);
+  }
+  int cx(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell_m)), 0, nx - 1); }
+  int cy(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell_m)), 0, ny - 1); }
+  std::size_t cell(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
+
+  // Fills the grid from items given as AABBs (each item lands in every cell it overlaps).
+  template <class Bounds>
+  void fill(std::size_t n, Bounds bounds) {
+    std::fill(count.begin(), count.end(), 0);
+    auto each = [&](std::size_t i, auto&& f) {
+      double x0, y0, x1, y1;
+      bounds(i, x0, y0, x1, y1);
+      for (int y = cy(y0); y <= cy(y1); ++y) {
+        for (int x = cx(x0); x <= cx(x1); ++x) f(cell(x, y));
+      }
+    };
+    for (std::size_t i = 0; i < n; ++i) each(i, [&](std::size_t c) { ++count[c]; });
+    start[0] = 0;
+    for (std::size_t c = 0; c < count.size(); ++c) start[c + 1] = start[c] + count[c];
+    items.resize(start.back());
+    std::fill(count.begin(), count.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      each(i, [&](std::size_t c) { items[start[c] + count[c]++] = static_cast<std::uint32_t>(i); });
+    }
+  }
+  // Calls f(item) for items of the cells overlapping [x0, x1] x [y0, y1] (items may repeat).
+  template <class F>
+  void query(double x0, double y0, double x1, double y1, F f) const {
+    for (int y = cy(y0); y <= cy(y1); ++y) {
+      for (int x = cx(x0); x <= cx(x1); ++x) {
+        const std::size_t c = cell(x, y);
+        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(items[k]);
+      }
+    }
+  }
+};
+
+void boxBounds(const Box& b, double& x0, double& y0, double& x1, double& y1) {
+  const double c = std::abs(std::cos(b.yaw_rad)), s = std::abs(std::sin(b.yaw_rad));
+  const double ex = 0.5 * (c * b.size_x_m + s * b.size_y_m);
+  const double ey = 0.5 * (s * b.size_x_m + c * b.size_y_m);
+  x0 = b.x_m - ex;
+  x1 = b.x_m + ex;
+  y0 = b.y_m - ey;
+  y1 = b.y_m + ey;
+}
+
+}  // namespace
+
+struct World::Impl {
+  WorldDef def;
+  std::vector<RobotState> robots;
+  std::vector<Observer*> observers;
+  std::vector<Event> events;
+  std::vector<std::vector<Event>> robot_events;  // per robot, merged in id order
+  std::vector<Pose> previous;                    // poses before the last integration
+  std::uint64_t tick = 0;
+  Grid box_grid, robot_grid;
+  double max_radius_m = 0.0;  // over all robots
+  double max_reach_m = 0.0;   // sensor offset + ray length, over all robots
+  std::unique_ptr<ThreadPool> pool;
+  bool commands_ready = false;
+  std::vector<BoxFrame> frames;  // def.boxes with precomputed orientation
+  // Boxes inflated by the largest sensor offset, so that one grid walk along the segment from a
+  // robot's centre to a light finds every box that may occlude any of its sensors.
+  Grid occluder_grid;
+  double max_sensor_offset_m = 0.0;
+  // Per-model constants of each sensor group: sensor axes, tilt and noise-stream purpose.
+  struct GroupConstants {
+    std::vector<double> cos_yaw, sin_yaw;
+    double cos_elevation = 1.0, tan_elevation = 0.0;
+    std::uint64_t purpose = 0;
+  };
+  std::map<const RobotModel*, std::vector<GroupConstants>> constants;
+  std::vector<const std::vector<GroupConstants>*> robot_constants;
+  std::vector<std::vector<SensorGroup*>> robot_groups;  // percept groups in model order
+
+  void buildOccluderGrid() {
+    occluder_grid.setup(def.width_m, def.height_m, box_grid.cell_m);
+    const double pad = max_sensor_offset_m + 1e-9;
+    occluder_grid.fill(def.boxes.size(),
+                       [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
+                         boxBounds(def.boxes[i], x0, y0, x1, y1);
+                         x0 -= pad;
+                         y0 -= pad;
+                         x1 += pad;
+                         y1 += pad;
+                       });
+  }
+
+  // Boxes whose inflated bounds meet the segment, in grid-walk order (may repeat).
+  void occluderCandidates(double x0, double y0, double x1, double y1,
+                          std::vector<std::uint32_t>& out) const {
+    out.clear();
+    walk(occluder_grid, x0, y0, x1, y1, [&](std::size_t cell) {
+      for (std::uint32_t k = occluder_grid.start[cell]; k < occluder_grid.start[cell + 1]; ++k) {
+        out.push_back(occluder_grid.items[k]);
+      }
+      return false;
+    });
+  }
+
+  // Visits the grid cells the segment crosses (Amanatides and Woo) until f returns true.
+  template <class F>
+  static void walk(const Grid& g, double x0, double y0, double x1, double y1, F f) {
+    const double dx = x1 - x0, dy = y1 - y0;
+    int cx = g.cx(x0), cy = g.cy(y0);
+    const int ex = g.cx(x1), ey = g.cy(y1);
+    const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    const double inf = std::numeric_limits<double>::infinity();
+    double tx = dx != 0 ? ((cx + (sx > 0)) * g.cell_m - x0) / dx : inf;
+    double ty = dy != 0 ? ((cy + (sy > 0)) * g.cell_m - y0) / dy : inf;
+    const double stepx = dx != 0 ? g.cell_m / std::abs(dx) : inf;
+    const double stepy = dy != 0 ? g.cell_m / std::abs(dy) : inf;
+    for (int guard = 0; guard < g.nx + g.ny + 2; ++guard) {
+      if (f(g.cell(cx, cy))) return;
+      if (cx == ex && cy == ey) return;
+      if (tx < ty) {
+        cx += sx;
+        tx += stepx;
+      } else {
+        cy += sy;
+        ty += stepy;
+      }
+      if (cx < 0 || cy < 0 || cx >= g.nx || cy >= g.ny) return;
+    }
+  }
+
+  double time_s() const { return static_cast<double>(tick) * def.dt_s; }
+
+  void rebuildRobotGrid() {
+    robot_grid.fill(robots.size(),
+                    [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
+                      x0 = x1 = robots[i].pose.x_m;
+                      y0 = y1 = robots[i].pose.y_m;
+                    });
+  }
+
+  double castRay(double x, double y, double yaw, double max_m, double z, double elevation,
+                 int ignore) const {
+    return castRayDir(x, y, std::cos(yaw), std::sin(yaw), max_m, z, std::tan(elevation), ignore);
+  }
+
+  // castRay along the unit direction (dx, dy), rising by `rise` per metre.
+  double castRayDir(double x, double y, double dx, double dy, double max_m, double z, double rise,
+                    int ignore) const {
+    auto above = [&](double t, double top) { return z + t * rise <= top; };
+    double best = max_m;
+    // Walls: the ray leaves [0, W] x [0, H] at the smaller exit distance.
+    double exit = std::numeric_limits<double>::infinity();
+    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
+    if (dx < 0) exit = std::min(exit, -x / dx);
+    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
+    if (dy < 0) exit = std::min(exit, -y / dy);
+    exit = std::max(exit, 0.0);
+    if (exit < best && above(exit, def.wall_height_m)) best = exit;
+    const double ex = x + dx * max_m, ey = y + dy * max_m;
+    const double x0 = std::min(x, ex), x1 = std::max(x, ex), y0 = std::min(y, ey),
+                 y1 = std::max(y, ey);
+    box_grid.query(x0, y0, x1, y1, [&](std::uint32_t k) {
+      const BoxFrame& b = frames[k];
+      const double t = rayBox(x, y, dx, dy, b);
+      if (t < best && above(t, b.top)) best = t;
+    });
+    robot_grid.query(x0 - max_radius_m, y0 - max_radius_m, x1 + max_radius_m, y1 + max_radius_m,
+                     [&](std::uint32_t j) {
+                       if (static_cast<int>(j) == ignore) return;
+                       const RobotState& r = robots[j];
+                       const double t =
+                           rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
+                       if (t < best && above(t, r.model->height_m)) best = t;
+                     });
+    return best;
+  }
+
+  bool segmentBlocked(double x0, double y0, double x1, double y1) const {
+    if (def.boxes.empty()) return false;
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double length = std::hypot(dx, dy);
+    if (length == 0.0) return false;
+    const double ux = dx / length, uy = dy / length;
+    bool blocked = false;
+    walk(box_grid, x0, y0, x1, y1, [&](std::size_t cell) {
+      for (std::uint32_t k = box_grid.start[cell]; k < box_grid.start[cell + 1]; ++k) {
+        if (rayBox(x0, y0, ux, uy, frames[box_grid.items[k]]) <= length) blocked = true;
+      }
+      return blocked;
+    });
+    return blocked;
+  }
+
+  // --- phase 1: radio --------------------------------------------------------------------
+  void deliver() {
+    senders.clear();
+    for (std::size_t s = 0; s < robots.size(); ++s) {
+      if (!robots[s].outbox.empty() && robots[s].model->radio.enabled) senders.push_back(int(s));
+    }
+    for (std::size_t r = 0; r < robots.size(); ++r) {
+      RobotState& rx = robots[r];
+      rx.percept.inbox.clear();
+      const RadioModel& rr = rx.model->radio;
+      if (!rr.enabled || senders.empty()) continue;
+      RandomStream loss(def.seed, r, tick, "radio-loss");
+      for (int s : senders) {
+        if (s == static_cast<int>(r)) continue;  // never hears itself
+        const RobotState& tx = robots[s];
+        const RadioModel& tr = tx.model->radio;
+        const double dx = rx.pose.x_m - tx.pose.x_m, dy = rx.pose.y_m - tx.pose.y_m;
+        const double d = length(dx, dy);
+        if (tr.range_m >= 0 && d > tr.range_m) continue;
+        if (tr.aperture_rad >= 0 && d > 0 &&
+            std::abs(wrapAngle(std::atan2(dy, dx) - tx.pose.yaw_rad)) > tr.aperture_rad / 2) {
+          continue;
+        }
+        if (rr.aperture_rad >= 0 && d > 0 &&
+            std::abs(wrapAngle(std::atan2(-dy, -dx) - rx.pose.yaw_rad)) > rr.aperture_rad / 2) {
+          continue;
+        }
+        if (tr.blocked_by_boxes &&
+            segmentBlocked(tx.pose.x_m, tx.pose.y_m, rx.pose.x_m, rx.pose.y_m)) {
+          continue;
+        }
+        for (const auto& m : tx.outbox) {
+          if (rr.channel != -1 && m.channel != rr.channel) continue;
+          if (tr.loss_probability > 0 && loss.uniform() < tr.loss_probability) continue;
+          if (rr.buffer_size >= 0 &&
+              rx.percept.inbox.size() >= static_cast<std::size_t>(rr.buffer_size)) {
+            continue;
+          }
+          rx.percept.inbox.push_back({m.channel, m.payload, s, d});
+          Event e{Event::Kind::Received, tick, time_s(), int(r), s};
+          e.channel = m.channel;
+          e.payload = m.payload;
+          e.distance_m = d;
+          events.push_back(std::move(e));
+        }
+      }
+    }
+    for (auto& r : robots) r.outbox.clear();
+  }
+
+  // --- phase 2: sensing one robot from the frozen snapshot -------------------------------
+
+  // Boxes that may occlude a robot's light sensors: for light l, boxes[end[l-1] .. end[l]).
+  struct Occluders {
+    std::vector<std::uint32_t> boxes, found;
+    std::vector<std::size_t> end;
+  };
+
+  void senseRobot(std::size_t i) {
+    RobotState& r = robots[i];
+    Percept& p = r.percept;
+    p.time_s = time_s();
+    p.tick = tick;
+    p.robot_id = static_cast<int>(i);
+    p.seed = def.seed;
+    const double c = std::cos(r.pose.yaw_rad), s = std::sin(r.pose.yaw_rad);
+    const auto& groups = r.model->groups;
+    const auto& consts = *robot_constants[i];
+    thread_local Occluders occluders;  // reused, so that sensing allocates nothing
+    bool occluders_ready = false;
+    for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+      const SensorGroupModel& g = groups[gi];
+      const GroupConstants& k = consts[gi];
+      SensorGroup& out = *robot_groups[i][gi];
+      RandomStream noise(def.seed, i, tick, k.purpose);
+      const double lo = std::min(g.table.value.front(), g.table.value.back());
+      const double hi = std::max(g.table.value.front(), g.table.value.back());
+      if (g.kind == SensorKind::Light && g.occlusion && !occluders_ready) {
+        // One grid walk per light from the robot's centre finds every possible occluder.
+        occluders.boxes.clear();
+        occluders.end.clear();
+        for (const Light& light : def.lights) {
+          occluderCandidates(r.pose.x_m, r.pose.y_m, light.x_m, light.y_m, occluders.found);
+          occluders.boxes.insert(occluders.boxes.end(), occluders.found.begin(),
+                                 occluders.found.end());
+          occluders.end.push_back(occluders.boxes.size());
+        }
+        occluders_ready = true;
+      }
+      for (std::size_t n = 0; n < g.sensors.size(); ++n) {
+        const SensorPose& sp = g.sensors[n];
+        const double x = r.pose.x_m + c * sp.x_m - s * sp.y_m;
+        const double y = r.pose.y_m + s * sp.x_m + c * sp.y_m;
+        // Sensor axis: the robot's rotation applied to the sensor's own.
+        const double ax = c * k.cos_yaw[n] - s * k.sin_yaw[n];
+        const double ay = s * k.cos_yaw[n] + c * k.sin_yaw[n];
+        double stimulus;
+        if (g.kind == SensorKind::Proximity) {
+          // Slant distance along the tilted ray; a miss reads the ray's full length.
+          const double h = castRayDir(x, y, ax, ay, g.rayLength_m() * k.cos_elevation, sp.z_m,
+                                      k.tan_elevation, static_cast<int>(i));
+          stimulus = std::min(h / k.cos_elevation, g.rayLength_m());
+        } else {
+          stimulus = irradiance(x, y, sp.z_m, ax, ay, g.occlusion ? &occluders : nullptr);
+        }
+        const LookupTable::Sample t = g.table.at(stimulus);
+        double raw = t.value;
+        if (g.noise && t.sigma > 0) raw *= 1.0 + t.sigma * noise.normal();
+        raw = std::clamp(raw, lo, hi);
+        out.raw[n] = raw;
+        out.value[n] = g.normalise(raw);
+      }
+    }
+  }
+
+  // Irradiance at a sensor with axis (nx, ny): ambient_irradiance plus, over lights,
+  // att * (ambient + intensity * max(0, N.L)); boxes among `occluders` (null: no occlusion)
+  // that cross the segment to a light remove its direct term.
+  double irradiance(double x, double y, double z, double nx, double ny,
+                    const Occluders* occluders) const {
+    double e = def.ambient_irradiance;
+    for (std::size_t li = 0; li < def.lights.size(); ++li) {
+      const Light& light = def.lights[li];
+      const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
+      const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
+      const auto& a = light.attenuation;
+      const double att = 1.0 / std::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
+      double direct = d > 0 ? light.intensity * std::max(0.0, (nx * lx + ny * ly) / d) : 0.0;
+      const double dh = length(lx, ly);
+      if (direct > 0 && occluders && dh > 0) {
+        const std::size_t begin = li ? occluders->end[li - 1] : 0;
+        for (std::size_t k = begin; k < occluders->end[li]; ++k) {
+          if (rayBox(x, y, lx / dh, ly / dh, frames[occluders->boxes[k]]) <= dh) {
+            direct = 0.0;
+            break;
+          }
+        }
+      }
+      e += att * (light.ambient + direct);
+    }
+    return e;
+  }
+
+  // --- phase 4: kinematics --------------------------------------------------------------
+  void integrate(RobotState& r) {
+    const RobotModel& m = *r.model;
+    const double wl = std::clamp(r.command.left, -1.0, 1.0) * m.max_wheel_speed_rad_s;
+    const double wr = std::clamp(r.command.right, -1.0, 1.0) * m.max_wheel_speed_rad_s;
+    const double v = 0.5 * m.wheel_radius_m * (wl + wr);              // m/s
+    const double w = m.wheel_radius_m * (wr - wl) / m.axle_length_m;  // rad/s
+    // Sub-steps keep each move below a quarter of the body radius, so nothing tunnels.
+    const int steps =
+        std::max(1, static_cast<int>(std::ceil(std::abs(v) * def.dt_s / (0.25 * m.body_radius_m))));
+    const double h = def.dt_s / steps;
+    for (int k = 0; k < steps; ++k) {
+      Pose& p = r.pose;
+      if (std::abs(w) < 1e-12) {
+        p.x_m += v * h * std::cos(p.yaw_rad);
+        p.y_m += v * h * std::sin(p.yaw_rad);
+      } else {
+        // Exact arc of radius v / w.
+        const double yaw1 = p.yaw_rad + w * h;
+        p.x_m += v / w * (std::sin(yaw1) - std::sin(p.yaw_rad));
+        p.y_m -= v / w * (std::cos(yaw1) - std::cos(p.yaw_rad));
+        p.yaw_rad = yaw1;
+      }
+      if (steps > 1 && k + 1 < steps) resolveStatic(r);
+    }
+    r.pose.yaw_rad = wrapAngle(r.pose.yaw_rad);
+  }
+
+  // Pushes a robot out of walls and boxes; returns what it touched (-1 wall, -2 - box), or 0.
+  int resolveStatic(RobotState& r) {
+    int touched = 0;
+    const double rad = r.model->body_radius_m;
+    Pose& p = r.pose;
+    const double x = std::clamp(p.x_m, rad, def.width_m - rad);
+    const double y = std::clamp(p.y_m, rad, def.height_m - rad);
+    if (x != p.x_m || y != p.y_m) touched = -1;
+    p.x_m = x;
+    p.y_m = y;
+    box_grid.query(p.x_m - rad, p.y_m - rad, p.x_m + rad, p.y_m + rad, [&](std::uint32_t k) {
+      double px, py;
+      if (discBoxPush(p.x_m, p.y_m, rad, frames[k], px, py)) {
+        p.x_m += px;
+        p.y_m += py;
+        touched = -2 - static_cast<int>(k);
+      }
+    });
+    return touched;
+  }
+
+  // Largest overlap of robot i with anything (0 when clear).
+  double overlap(std::size_t i) const {
+    const RobotState& r = robots[i];
+    const double rad = r.model->body_radius_m;
+    const Pose& p = r.pose;
+    double worst = std::max(
+        {rad - p.x_m, p.x_m + rad - def.width_m, rad - p.y_m, p.y_m + rad - def.height_m, 0.0});
+    box_grid.query(p.x_m - rad, p.y_m - rad, p.x_m + rad, p.y_m + rad, [&](std::uint32_t k) {
+      double px, py;
+      if (discBoxPush(p.x_m, p.y_m, rad, frames[k], px, py)) {
+        worst = std::max(worst, length(px, py));
+      }
+    });
+    const double reach = rad + max_radius_m;
+    robot_grid.query(p.x_m - reach, p.y_m - reach, p.x_m + reach, p.y_m + reach,
+                     [&](std::uint32_t j) {
+                       if (j == i) return;
+                       const RobotState& o = robots[j];
+                       const double d = length(o.pose.x_m - p.x_m, o.pose.y_m - p.y_m);
+                       worst = std::max(worst, rad + o.model->body_radius_m - d);
+                     });
+    return worst;
+  }
+
+  // --- phase 5: collisions --------------------------------------------------------------
+  std::vector<int> touched;    // collide(): what each robot first touched this step
+  std::vector<char> touching;  // collide(): whether it touched anything
+  std::vector<int> senders;    // deliver(): robots with messages to send
+
+  void collide() {
+    const std::size_t n = robots.size();
+    touched.assign(n, 0);
+    touching.assign(n, 0);
+    // Passes of static push-out and pairwise separation; a pass that moves nobody proves the
+    // state clear, so the check below can be skipped.
+    bool clear = false;
+    for (int pass = 0; pass < 8 && !clear; ++pass) {
+      bool pushed = false, moved = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (const int t = resolveStatic(robots[i])) {
+          touched[i] = touched[i] ? touched[i] : t;
+          touching[i] = 1;
+          moved = true;
+        }
+      }
+      rebuildRobotGrid();
+      for (std::size_t i = 0; i < n; ++i) {
+        RobotState& a = robots[i];
+        const double reach = a.model->body_radius_m + max_radius_m;
+        robot_grid.query(a.pose.x_m - reach, a.pose.y_m - reach, a.pose.x_m + reach,
+                         a.pose.y_m + reach, [&](std::uint32_t j) {
+                           if (j <= i) return;
+                           RobotState& b = robots[j];
+                           double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m;
+                           double d = length(dx, dy);
+                           const double gap = a.model->body_radius_m + b.model->body_radius_m - d;
+                           if (gap <= 0) return;
+                           if (d == 0) {
+                             dx = 1;
+                             dy = 0;
+                             d = 1;
+                           }
+                           const double push = 0.5 * gap + 0.5 * def.tolerance_m;
+                           a.pose.x_m -= dx / d * push;
+                           a.pose.y_m -= dy / d * push;
+                           b.pose.x_m += dx / d * push;
+                           b.pose.y_m += dy / d * push;
+                           if (!touched[i]) touched[i] = static_cast<int>(j);
+                           if (!touched[j]) touched[j] = static_cast<int>(i);
+                           touching[i] = touching[j] = 1;
+                           pushed = true;
+                         });
+      }
+      clear = !pushed && !moved;
+    }
+    if (!clear) {
+      for (std::size_t i = 0; i < n; ++i) resolveStatic(robots[i]);
+      rebuildRobotGrid();
+    }
+    // Whoever still overlaps beyond the tolerance goes back to its previous pose, which was
+    // clear; repeat until nobody does (at worst everybody is back where the step began).
+    for (bool reverted = !clear; reverted;) {
+      reverted = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (robots[i].pose == previous[i] || overlap(i) <= def.tolerance_m) continue;
+        robots[i].pose = previous[i];
+        reverted = true;
+      }
+      if (reverted) rebuildRobotGrid();
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      RobotState& r = robots[i];
+      const bool now = touching[i];
+      if (now && !r.in_contact) {
+        Event e{Event::Kind::Collision, tick, time_s(), int(i),
+                touched[i] > 0 ? touched[i] : touched[i]};
+        events.push_back(std::move(e));
+      }
+      r.in_contact = now;
+    }
+  }
+};
+
+World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
+  if (!(def.width_m > 0) || !(def.height_m > 0)) {
+    throw std::invalid_argument("the arena needs a positive width and height");
+  }
+  if (!(def.dt_s > 0)) throw std::invalid_argument("dt_s must be positive");
+  impl_->def = std::move(def);
+  impl_->pool = std::make_unique<ThreadPool>(std::max(1, impl_->def.threads));
+  // Boxes are static: their grid is built once, with cells about the size of the largest box.
+  double cell = 0.1;
+  for (const Box& b : impl_->def.boxes) cell = std::max({cell, b.size_x_m, b.size_y_m});
+  impl_->box_grid.setup(impl_->def.width_m, impl_->def.height_m, cell);
+  impl_->box_grid.fill(impl_->def.boxes.size(),
+                       [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
+                         boxBounds(impl_->def.boxes[i], x0, y0, x1, y1);
+                       });
+  for (const Box& b : impl_->def.boxes) impl_->frames.push_back(frameOf(b));
+  impl_->buildOccluderGrid();
+  impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, 0.2);
+  impl_->rebuildRobotGrid();
+}
+
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+World::~World() = default;
+
+int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controller controller) {
+  Impl& s = *impl_;
+  if (!model) throw std::invalid_argument("addRobot: no robot model");
+  // The controller must read only groups the model has.
+  for (const auto& name : controller.sensorGroups()) {
+    if (!model->group(name)) {
+      std::vector<std::string> have;
+      for (const auto& g : model->groups) have.push_back(g.name);
+      throw std::invalid_argument("the controller reads sensor group \"" + name +
+                                  "\", which robot model \"" + model->name +
+                                  "\" lacks (it has: " + joinNames(have) + ")");
+    }
+  }
+  RobotState r{model, std::move(controller), pose, {}, {}, {}, {}, false};
+  for (const auto& g : model->groups) {
+    SensorGroup out;
+    for (const auto& sp : g.sensors) {
+      out.x_m.push_back(sp.x_m);
+      out.y_m.push_back(sp.y_m);
+      out.yaw_rad.push_back(sp.yaw_rad);
+    }
+    out.value.assign(g.sensors.size(), 0.0);
+    out.raw.assign(g.sensors.size(), g.raw_none);
+    r.percept.groups[g.name] = std::move(out);
+  }
+  s.robots.push_back(std::move(r));
+  s.previous.push_back(pose);
+  s.robot_events.emplace_back();
+  auto& consts = s.constants[model.get()];
+  if (consts.empty()) {
+    for (const auto& g : model->groups) {
+      Impl::GroupConstants k;
+      for (const auto& sp : g.sensors) {
+        k.cos_yaw.push_back(std::cos(sp.yaw_rad));
+        k.sin_yaw.push_back(std::sin(sp.yaw_rad));
+      }
+      k.cos_elevation = std::cos(g.elevation_rad);
+      k.tan_elevation = std::tan(g.elevation_rad);
+      k.purpose = purposeKey(g.name);
+      consts.push_back(std::move(k));
+    }
+  }
+  s.robot_constants.push_back(&consts);
+  std::vector<SensorGroup*> outs;
+  for (const auto& g : model->groups) outs.push_back(&s.robots.back().percept.groups[g.name]);
+  s.robot_groups.push_back(std::move(outs));
+  // Grids sized for the largest robot and sensor reach.
+  s.max_radius_m = std::max(s.max_radius_m, model->body_radius_m);
+  const double offset_before = s.max_sensor_offset_m;
+  for (const auto& g : model->groups) {
+    for (const auto& sp : g.sensors) {
+      s.max_sensor_offset_m = std::max(s.max_sensor_offset_m, std::hypot(sp.x_m, sp.y_m));
+      if (g.kind == SensorKind::Proximity) {
+        s.max_reach_m = std::max(s.max_reach_m, std::hypot(sp.x_m, sp.y_m) + g.rayLength_m());
+      }
+    }
+  }
+  if (s.max_sensor_offset_m > offset_before) s.buildOccluderGrid();
+  s.robot_grid.setup(s.def.width_m, s.def.height_m,
+                     std::max(2 * s.max_radius_m, s.max_reach_m + s.max_radius_m));
+  s.rebuildRobotGrid();
+  const std::size_t id = s.robots.size() - 1;
+  if (s.overlap(id) > s.def.tolerance_m) {
+    s.robots.pop_back();
+    s.previous.pop_back();
+    s.robot_events.pop_back();
+    s.robot_constants.pop_back();
+    s.robot_groups.pop_back();
+    s.rebuildRobotGrid();
+    throw std::invalid_argument("robot " + std::to_string(id) + " at (" + std::to_string(pose.x_m) +
+                                ", " + std::to_string(pose.y_m) +
+                                ") overlaps a wall, a box or another robot");
+  }
+  return static_cast<int>(id);
+}
+
+void World::sense() {
+  Impl& s = *impl_;
+  s.events.clear();
+  s.deliver();
+  s.rebuildRobotGrid();
+  s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) s.senseRobot(i);
+  });
+}
+
+void World::decide() {
+  Impl& s = *impl_;
+  s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      RobotState& r = s.robots[i];
+      r.controller.step(r.percept, r.decision);  // reuses the decision's storage
+      r.command = r.decision.command;
+      r.outbox = r.decision.outbox;
+      auto& ev = s.robot_events[i];
+      ev.clear();
+      for (const auto& c : r.decision.state_changes) {
+        Event e{Event::Kind::StateChange, s.tick, s.time_s(), static_cast<int>(i)};
+        e.machine = c.machine;
+        e.from = c.from;
+        e.to = c.to;
+        ev.push_back(std::move(e));
+      }
+      for (const auto& m : r.outbox) {
+        Event e{Event::Kind::Sent, s.tick, s.time_s(), static_cast<int>(i)};
+        e.channel = m.channel;
+        e.payload = m.payload;
+        ev.push_back(std::move(e));
+      }
+    }
+  });
+  // Merge in robot order, so the log never depends on the thread count.
+  for (auto& ev : s.robot_events) {
+    for (auto& e : ev) s.events.push_back(std::move(e));
+  }
+  s.commands_ready = true;
+}
+
+void World::setCommand(int robot, WheelCommand command) {
+  impl_->robots.at(static_cast<std::size_t>(robot)).command = command;
+}
+
+void World::act() {
+  Impl& s = *impl_;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    s.previous[i] = s.robots[i].pose;
+    s.integrate(s.robots[i]);
+  }
+  s.collide();
+  ++s.tick;
+  s.commands_ready = false;
+  for (Observer* o : s.observers) o->onStep(*this);
+}
+
+void World::step() {
+  sense();
+  decide();
+  act();
+}
+
+void World::addObserver(Observer* observer) { impl_->observers.push_back(observer); }
+const WorldDef& World::def() const { return impl_->def; }
+std::size_t World::robotCount() const { return impl_->robots.size(); }
+const RobotState& World::robot(int id) const {
+  return impl_->robots.at(static_cast<std::size_t>(id));
+}
+std::uint64_t World::tick() const { return impl_->tick; }
+double World::time_s() const { return impl_->time_s(); }
+const std::vector<Event>& World::events() const { return impl_->events; }
+
+double World::castRay(double x_m, double y_m, double yaw_rad, double max_m, double z_m,
+                      double elevation_rad, int ignore) const {
+  return impl_->castRay(x_m, y_m, yaw_rad, max_m, z_m, elevation_rad, ignore);
+}
+
+bool World::segmentBlocked(double x0_m, double y0_m, double x1_m, double y1_m) const {
+  return impl_->segmentBlocked(x0_m, y0_m, x1_m, y1_m);
+}
+
+}  // namespace vehicles::sim
