@@ -2,12 +2,19 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <ostream>
 
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
+#include "vehicles/sim/documents.h"
+#include "vehicles/sim/observers.h"
+#include "vehicles/sim/scenario.h"
 
 namespace vehicles::cli {
 
@@ -50,12 +57,7 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
   int code = 0;
   for (const auto& file : files) {
     try {
-      const Controller c = controllerFromDocument(loadJsonFile(file), registry, file);
-      const auto groups = c.sensorGroups();
-      const std::size_t nodes = c.nodeNames().size();
-      out << fmt::format("{}: ok ({} node{}; sensor groups: {})\n", file, nodes,
-                         nodes == 1 ? "" : "s",
-                         groups.empty() ? std::string("none") : joinNames(groups));
+      out << file << ": ok (" << sim::validateFile(file, registry) << ")\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";
       code = 1;
@@ -125,8 +127,109 @@ int list(const Registry& registry, ListFormat format, std::ostream& out) {
 }
 
 int schema(const Registry& registry, std::ostream& out) {
-  out << registry.schema().dump(2) << "\n";
+  out << sim::fullSchema(registry).dump(2) << "\n";
   return 0;
+}
+
+namespace {
+
+// Writes to path + ".tmp" and renames it into place on commit(), so that an interrupted run
+// never leaves a truncated file under the final name.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
+    if (!path_.empty()) {
+      out_.open(tmp_, std::ios::binary | std::ios::trunc);
+      if (!out_) throw std::runtime_error("cannot write " + tmp_);
+    }
+  }
+  ~AtomicFile() {
+    if (!path_.empty() && !committed_) {
+      out_.close();
+      std::remove(tmp_.c_str());
+    }
+  }
+  std::ostream& stream() { return out_; }
+  bool enabled() const { return !path_.empty(); }
+  void commit() {
+    if (path_.empty()) return;
+    out_.close();
+    if (!out_) throw std::runtime_error("error writing " + tmp_);
+    std::filesystem::rename(tmp_, path_);
+    committed_ = true;
+  }
+
+ private:
+  std::string path_, tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err) {
+  try {
+    sim::Scenario scenario = sim::loadScenario(options.scenario, options.seed, options.duration_s);
+    if (options.threads > 0) scenario.world.threads = options.threads;
+    sim::World world = sim::buildWorld(scenario, registry);
+    if (!options.save_world.empty()) {
+      AtomicFile saved(options.save_world);
+      const auto dir = std::filesystem::absolute(options.save_world).parent_path().string();
+      saved.stream() << sim::scenarioToJson(scenario, dir).dump(1) << "\n";
+      saved.commit();
+    }
+    AtomicFile trace(options.trace_file), events(options.events_file);
+    sim::TraceWriter trace_writer(trace.stream(), options.trace_every);
+    sim::EventLogWriter event_writer(events.stream());
+    if (trace.enabled()) world.addObserver(&trace_writer);
+    if (events.enabled()) world.addObserver(&event_writer);
+    std::vector<int> collisions(world.robotCount(), 0);
+    struct Counter : sim::Observer {
+      std::vector<int>& counts;
+      explicit Counter(std::vector<int>& c) : counts(c) {}
+      void onStep(const sim::World& w) override {
+        for (const auto& e : w.events()) {
+          if (e.kind == sim::Event::Kind::Collision) ++counts[static_cast<std::size_t>(e.robot)];
+        }
+      }
+    } counter(collisions);
+    world.addObserver(&counter);
+
+    const auto steps =
+        static_cast<std::uint64_t>(std::llround(scenario.duration_s / scenario.world.dt_s));
+    const auto start = std::chrono::steady_clock::now();
+    for (std::uint64_t k = 0; k < steps; ++k) world.step();
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    trace.commit();
+    events.commit();
+
+    out << fmt::format("scenario {} (seed {})\n", options.scenario, scenario.world.seed);
+    out << fmt::format(
+        "steps {}  simulated {:.3f} s  wall {:.3f} s  real-time factor {:.0f}x  "
+        "({:.0f} robot-steps/s)\n",
+        steps, world.time_s(), wall_s, wall_s > 0 ? world.time_s() / wall_s : 0.0,
+        wall_s > 0 ? static_cast<double>(steps * world.robotCount()) / wall_s : 0.0);
+    out << fmt::format("{:>5} {:>8} {:>8} {:>8}  {:<10} {:<14} {:>10}\n", "robot", "x_m", "y_m",
+                       "yaw_rad", "state", "winner", "collisions");
+    for (std::size_t i = 0; i < world.robotCount(); ++i) {
+      const auto& r = world.robot(static_cast<int>(i));
+      const std::string state = r.controller.state();
+      out << fmt::format("{:>5} {:>8.3f} {:>8.3f} {:>8.3f}  {:<10} {:<14} {:>10}\n", i, r.pose.x_m,
+                         r.pose.y_m, r.pose.yaw_rad, state.empty() ? "-" : state,
+                         r.decision.winner.empty() ? "-" : r.decision.winner, collisions[i]);
+    }
+    return 0;
+  } catch (const ConfigError& e) {
+    err << e.what() << "\n";
+    return 1;
+  } catch (const PerceptError& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  }
 }
 
 int decide(const Registry& registry, const std::string& file, const std::string& script,

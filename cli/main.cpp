@@ -47,6 +47,30 @@ int main(int argc, char** argv) {
     code = vehicles::cli::decide(registry, file, script, decide_json, std::cout, std::cerr);
   });
 
+  vehicles::cli::RunOptions run_options;
+  std::uint64_t seed = 0;
+  double duration_s = 0;
+  auto* run = app.add_subcommand("run", "run a scenario headless and print a summary");
+  run->add_option("SCENARIO", run_options.scenario, "scenario JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  auto* seed_option = run->add_option("--seed", seed, "override the scenario's seed");
+  auto* duration_option = run->add_option("--duration", duration_s, "override the duration, s")
+                              ->check(CLI::NonNegativeNumber);
+  run->add_option("--trace", run_options.trace_file, "write the trace (JSON Lines) here");
+  run->add_option("--trace-every", run_options.trace_every, "trace every k-th step (default 1)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--events", run_options.events_file, "write the event log (JSON Lines) here");
+  run->add_option("--save-world", run_options.save_world,
+                  "write the world with every object explicit (JSON) here");
+  run->add_option("--threads", run_options.threads, "threads for sensing and deciding")
+      ->check(CLI::PositiveNumber);
+  run->callback([&] {
+    if (*seed_option) run_options.seed = seed;
+    if (*duration_option) run_options.duration_s = duration_s;
+    code = vehicles::cli::run(registry, run_options, std::cout, std::cerr);
+  });
+
   CLI11_PARSE(app, argc, argv);
   return code;
 }
