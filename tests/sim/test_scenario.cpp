@@ -1,0 +1,398 @@
+// Scenario files: the seeded generator (reproducible, clear of everything), the exact JSON round
+// trip, errors with JSON pointers, the shipped examples and validateFile on every config.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "sim_support.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/sim/documents.h"
+#include "vehicles/sim/scenario.h"
+
+using namespace vehicles;
+using namespace vehicles::sim;
+using namespace vehicles::simtest;
+using Catch::Contains;
+using Catch::Matchers::WithinAbs;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = VEHICLES_SOURCE_DIR;
+const std::string kEpuck = kSource + "/configs/robots/epuck.json";
+// Scenarios given inline are attributed to a (not existing) file in configs/examples, so that
+// relative paths resolve as they would for a shipped example.
+const std::string kInlineFile = kSource + "/configs/examples/inline_test.json";
+
+// A 1 m arena with a generator: 10 robots, 3 boxes (0.12 x 0.06, random yaw), 2 lights.
+Json generated(std::uint64_t seed) {
+  Json doc = Json::parse(R"({
+    "arena": {"width_m": 1.0, "height_m": 0.8},
+    "generate": {"robots": 10, "boxes": 3, "lights": 2, "clearance_m": 0.05,
+                 "wall_clearance_m": 0.04,
+                 "box": {"size_x_m": 0.12, "size_y_m": 0.06, "height_m": 0.1},
+                 "light": {"z_m": 0.05, "intensity": 2, "attenuation": [1, 0, 1]}}})");
+  doc["seed"] = seed;
+  doc["robot"] = kEpuck;
+  doc["vehicle"] = Json::parse(kIdleController);
+  return doc;
+}
+
+// Distance from a point to an oriented box (0 inside), computed independently of the library.
+double pointBoxDistance(double x, double y, const Box& b) {
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
+  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
+  return std::hypot(std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0),
+                    std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0));
+}
+
+ConfigError scenarioError(const std::string& text) {
+  try {
+    const Scenario s = scenarioFromJson(Json::parse(text), kInlineFile);
+    buildWorld(s, registry());
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  FAIL("no ConfigError for " << text);
+  throw std::logic_error("unreachable");
+}
+
+void checkSameWorld(const WorldDef& a, const WorldDef& b) {
+  CHECK(a.width_m == b.width_m);
+  CHECK(a.height_m == b.height_m);
+  CHECK(a.wall_height_m == b.wall_height_m);
+  CHECK(a.ambient_irradiance == b.ambient_irradiance);
+  CHECK(a.dt_s == b.dt_s);
+  CHECK(a.seed == b.seed);
+  CHECK(a.threads == b.threads);
+  CHECK(a.boxes == b.boxes);
+  CHECK(a.lights == b.lights);
+}
+
+}  // namespace
+
+TEST_CASE("scenario generator: the same seed gives the same placements, bit for bit",
+          "[scenario]") {
+  const Scenario a = scenarioFromJson(generated(7), kInlineFile);
+  const Scenario b = scenarioFromJson(generated(7), kInlineFile);
+  REQUIRE(a.robots.size() == 10);
+  REQUIRE(a.world.boxes.size() == 3);
+  REQUIRE(a.world.lights.size() == 2);
+  REQUIRE(b.robots.size() == 10);
+  for (std::size_t i = 0; i < a.robots.size(); ++i) CHECK(a.robots[i].pose == b.robots[i].pose);
+  CHECK(a.world.boxes == b.world.boxes);
+  CHECK(a.world.lights == b.world.lights);
+  // Generated objects copy the templates: box size, light settings, robot model and vehicle.
+  for (const Box& box : a.world.boxes) {
+    CHECK(box.size_x_m == 0.12);
+    CHECK(box.size_y_m == 0.06);
+  }
+  for (const Light& l : a.world.lights) {
+    CHECK(l.z_m == 0.05);
+    CHECK(l.intensity == 2);
+    CHECK(l.attenuation == std::array<double, 3>{1, 0, 1});
+  }
+  for (const RobotSpec& r : a.robots) {
+    CHECK(fs::path(r.model).filename() == "epuck.json");
+    CHECK(r.vehicle_json == Json::parse(kIdleController));
+  }
+
+  SECTION("a different seed (in the file or overridden) gives different placements") {
+    const Scenario c = scenarioFromJson(generated(8), kInlineFile);
+    const Scenario d = scenarioFromJson(generated(7), kInlineFile, 8);
+    CHECK(d.world.seed == 8);
+    REQUIRE(c.robots.size() == 10);
+    for (std::size_t i = 0; i < a.robots.size(); ++i) {
+      CHECK(a.robots[i].pose != c.robots[i].pose);
+      CHECK(c.robots[i].pose == d.robots[i].pose);
+    }
+    CHECK(a.world.boxes != c.world.boxes);
+    CHECK(a.world.lights != c.world.lights);
+    CHECK(c.world.boxes == d.world.boxes);
+  }
+}
+
+TEST_CASE("scenario generator: no overlaps, clearances respected", "[scenario]") {
+  // Robot radius r = 0.037 (the default robot_radius_m), clearance c = 0.05, walls 0.04.
+  const double r = 0.037, c = 0.05, wc = 0.04;
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    INFO("seed " << seed);
+    const Scenario s = scenarioFromJson(generated(seed), kInlineFile);
+    const WorldDef& w = s.world;
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      const Pose& p = s.robots[i].pose;
+      CHECK(p.x_m >= r + wc);
+      CHECK(p.y_m >= r + wc);
+      CHECK(p.x_m <= w.width_m - r - wc);
+      CHECK(p.y_m <= w.height_m - r - wc);
+      for (std::size_t j = i + 1; j < s.robots.size(); ++j) {
+        const Pose& q = s.robots[j].pose;
+        CHECK(std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) > 2 * r + c);
+      }
+      for (const Box& b : w.boxes) CHECK(pointBoxDistance(p.x_m, p.y_m, b) > r + c);
+    }
+    for (std::size_t i = 0; i < w.boxes.size(); ++i) {
+      const Box& b = w.boxes[i];
+      // Circumscribed radius of a 0.12 x 0.06 box: 0.5 * sqrt(0.12^2 + 0.06^2) = 0.0670820.
+      const double br = 0.5 * std::hypot(0.12, 0.06);
+      CHECK(b.x_m >= br + wc);
+      CHECK(b.y_m >= br + wc);
+      CHECK(b.x_m <= w.width_m - br - wc);
+      CHECK(b.y_m <= w.height_m - br - wc);
+      for (std::size_t j = i + 1; j < w.boxes.size(); ++j) {
+        CHECK(std::hypot(b.x_m - w.boxes[j].x_m, b.y_m - w.boxes[j].y_m) > 2 * br + c);
+      }
+    }
+    for (const Light& l : w.lights) {
+      CHECK(l.x_m >= wc);
+      CHECK(l.y_m >= wc);
+      CHECK(l.x_m <= w.width_m - wc);
+      CHECK(l.y_m <= w.height_m - wc);
+      for (const Box& b : w.boxes) CHECK(pointBoxDistance(l.x_m, l.y_m, b) > c);
+    }
+    // The world accepts every robot (addRobot rejects overlaps).
+    const World world = buildWorld(s, registry());
+    CHECK(world.robotCount() == 10);
+  }
+}
+
+TEST_CASE("scenario round trip: scenarioToJson then scenarioFromJson gives the same world",
+          "[scenario]") {
+  Json doc = generated(3);
+  doc["ambient_irradiance"] = 1.0;
+  doc["dt_s"] = 0.016;
+  doc["duration_s"] = 12.5;
+  doc["boxes"] = Json::parse(R"([{"x_m": 0.5, "y_m": 0.4, "yaw_rad": 0.1, "size_x_m": 0.1,
+                                  "size_y_m": 0.2, "height_m": 0.03}])");
+  doc["lights"] = Json::parse(R"([{"x_m": 0.1, "y_m": 0.1, "intensity": 0.3}])");
+  const Scenario s = scenarioFromJson(doc, kInlineFile);
+  REQUIRE(s.robots.size() == 10);
+  REQUIRE(s.world.boxes.size() == 4);
+
+  auto checkSame = [&](const Scenario& t) {
+    checkSameWorld(s.world, t.world);
+    CHECK(t.duration_s == s.duration_s);
+    REQUIRE(t.robots.size() == s.robots.size());
+    for (std::size_t i = 0; i < s.robots.size(); ++i) {
+      CHECK(t.robots[i].pose == s.robots[i].pose);
+      CHECK(fs::weakly_canonical(t.robots[i].model) == fs::weakly_canonical(s.robots[i].model));
+      CHECK(t.robots[i].vehicle_json == s.robots[i].vehicle_json);
+    }
+    // Built worlds: the same robots in the same places.
+    const World wa = buildWorld(s, registry());
+    const World wb = buildWorld(t, registry());
+    REQUIRE(wa.robotCount() == wb.robotCount());
+    for (int i = 0; i < static_cast<int>(wa.robotCount()); ++i) {
+      CHECK(wa.robot(i).pose == wb.robot(i).pose);
+      CHECK(wa.robot(i).model->name == wb.robot(i).model->name);
+    }
+    checkSameWorld(wa.def(), wb.def());
+  };
+
+  SECTION("absolute paths, through text") {
+    const Json out = scenarioToJson(s);
+    CHECK_FALSE(out.contains("generate"));
+    checkSame(scenarioFromJson(Json::parse(out.dump()), kInlineFile));
+  }
+  SECTION("paths relative to the file's directory") {
+    const std::string dir = kSource + "/configs/examples";
+    const Json out = scenarioToJson(s, dir);
+    CHECK(out["robots"][0]["robot"] == "../robots/epuck.json");
+    checkSame(scenarioFromJson(Json::parse(out.dump(2)), dir + "/round_trip.json"));
+  }
+}
+
+TEST_CASE("scenario generator: a crowded arena is a ConfigError at /generate", "[scenario]") {
+  // 0.3 m x 0.3 m with wall clearance 0.05: centres within 0.126 x 0.126 m, yet 20 robots need
+  // 0.124 m between centres; at most 4 fit.
+  Json doc = Json::parse(R"({"arena": {"width_m": 0.3, "height_m": 0.3},
+      "generate": {"robots": 20, "clearance_m": 0.05}})");
+  doc["robot"] = kEpuck;
+  doc["vehicle"] = Json::parse(kIdleController);
+  try {
+    scenarioFromJson(doc, kInlineFile);
+    FAIL("no error for a crowded arena");
+  } catch (const ConfigError& e) {
+    CHECK(e.pointer() == "/generate");
+    CHECK(e.file() == kInlineFile);
+    CHECK_THAT(e.found(), Contains("cannot place robot"));
+    CHECK_THAT(e.found(), Contains("too crowded"));
+  }
+  // generate() itself throws std::runtime_error.
+  GeneratorDef gen;
+  gen.robots = 20;
+  WorldDef w = worldDef(0.3, 0.3);
+  std::vector<RobotSpec> robots;
+  CHECK_THROWS_AS(generate(gen, 1, w, robots, RobotSpec{}, 0.037), std::runtime_error);
+}
+
+TEST_CASE("scenario errors carry JSON pointers", "[scenario]") {
+  SECTION("an unknown key, with a suggestion") {
+    const ConfigError e = scenarioError(R"({"arena": {"width_m": 1}, "lihgts": []})");
+    CHECK(e.pointer() == "/lihgts");
+    CHECK(e.file() == kInlineFile);
+    CHECK_THAT(e.found(), Contains("did you mean \"lights\""));
+  }
+  SECTION("an unknown key in the arena") {
+    const ConfigError e = scenarioError(R"({"arena": {"width_m": 1, "hieght_m": 1}})");
+    CHECK(e.pointer() == "/arena/hieght_m");
+    CHECK_THAT(e.found(), Contains("did you mean \"height_m\""));
+  }
+  SECTION("a missing arena") {
+    const ConfigError e = scenarioError(R"({"lights": []})");
+    CHECK(e.pointer() == "/arena");
+    CHECK(e.found() == "no such key");
+  }
+  SECTION("attenuation [0, 0, 0]") {
+    const ConfigError e = scenarioError(
+        R"({"arena": {}, "lights": [{"x_m": 0.5, "y_m": 0.5}, {"x_m": 0.5, "y_m": 0.5,
+            "attenuation": [0, 0, 0]}]})");
+    CHECK(e.pointer() == "/lights/1/attenuation");
+  }
+  SECTION("a box without a position") {
+    const ConfigError e = scenarioError(R"({"arena": {}, "boxes": [{"x_m": 0.5}]})");
+    CHECK(e.pointer() == "/boxes/0/y_m");
+  }
+  SECTION("a robot overlapping a box") {
+    // Box 0.1 x 0.1 at (0.5, 0.5); robot 1 at (0.52, 0.5) sits inside it.
+    Json doc = Json::parse(R"({"arena": {}, "boxes": [{"x_m": 0.5, "y_m": 0.5}],
+        "robots": [{"x_m": 0.2, "y_m": 0.2}, {"x_m": 0.52, "y_m": 0.5}]})");
+    doc["robot"] = kEpuck;
+    doc["vehicle"] = Json::parse(kIdleController);
+    const ConfigError e = scenarioError(doc.dump());
+    CHECK(e.pointer() == "/robots/1");
+    CHECK_THAT(e.found(), Contains("overlaps"));
+  }
+  SECTION("a robot outside the walls") {
+    Json doc = Json::parse(R"({"arena": {}, "robots": [{"x_m": 0.02, "y_m": 0.5}]})");
+    doc["robot"] = kEpuck;
+    doc["vehicle"] = Json::parse(kIdleController);
+    CHECK(scenarioError(doc.dump()).pointer() == "/robots/0");
+  }
+  SECTION("a robot without a vehicle") {
+    Json doc = Json::parse(R"({"arena": {}, "robots": [{"x_m": 0.5, "y_m": 0.5}]})");
+    doc["robot"] = kEpuck;
+    CHECK(scenarioError(doc.dump()).pointer() == "/robots/0");
+  }
+}
+
+TEST_CASE("scenario: the braitenberg_2b example builds one robot and one light", "[scenario]") {
+  const std::string path = kSource + "/configs/examples/braitenberg_2b.json";
+  const Scenario s = loadScenario(path);
+  CHECK(s.file == path);
+  CHECK(s.duration_s == 30);
+  CHECK(s.world.seed == 1);
+  CHECK(s.world.ambient_irradiance == 1.0);
+  REQUIRE(s.world.lights.size() == 1);
+  CHECK(s.world.lights[0].x_m == 0.5);
+  CHECK(s.world.lights[0].intensity == 0.01);
+  CHECK(s.world.lights[0].attenuation == std::array<double, 3>{0, 0, 1});
+  REQUIRE(s.robots.size() == 1);
+  CHECK(fs::path(s.robots[0].vehicle).filename() == "aggression_2b.json");
+  World world = buildWorld(s, registry());
+  REQUIRE(world.robotCount() == 1);
+  CHECK(world.def().lights.size() == 1);
+  CHECK(world.robot(0).pose == Pose{0.25, 0.35, 0.5});
+  CHECK(world.robot(0).model->name == "e-puck");
+  // Overrides of seed and duration.
+  const Scenario o = loadScenario(path, 99, 2.0);
+  CHECK(o.world.seed == 99);
+  CHECK(o.duration_s == 2.0);
+  // It runs.
+  world.step();
+  CHECK(world.tick() == 1);
+}
+
+TEST_CASE("validateFile accepts every shipped config and documentKind names its kind",
+          "[scenario]") {
+  const Registry& reg = registry();
+  const std::pair<const char*, DocumentKind> folders[] = {{"robots", DocumentKind::RobotModel},
+                                                          {"vehicles", DocumentKind::Vehicle},
+                                                          {"percepts", DocumentKind::PerceptScript},
+                                                          {"examples", DocumentKind::Scenario}};
+  int count = 0;
+  for (const auto& [folder, kind] : folders) {
+    int in_folder = 0;
+    for (const auto& entry : fs::directory_iterator(fs::path(kSource) / "configs" / folder)) {
+      if (entry.path().extension() != ".json") continue;
+      const std::string path = entry.path().string();
+      INFO(path);
+      const Json doc = loadJsonFile(path);
+      DocumentKind expected = kind;
+      // A bare controller is accepted wherever a vehicle is.
+      if (kind == DocumentKind::Vehicle && !doc.contains("controller")) {
+        expected = DocumentKind::Controller;
+      }
+      CHECK(documentKind(doc, path) == expected);
+      std::string summary;
+      CHECK_NOTHROW(summary = validateFile(path, reg));
+      CHECK_FALSE(summary.empty());
+      ++in_folder;
+    }
+    INFO(folder);
+    CHECK(in_folder >= 1);
+    count += in_folder;
+  }
+  CHECK(count >= 8);
+  // Summaries name the kind.
+  CHECK_THAT(validateFile(kSource + "/configs/examples/braitenberg_2b.json", reg),
+             Contains("scenario, 1 robots, 0 boxes, 1 lights"));
+  CHECK_THAT(validateFile(kEpuck, reg), Contains("robot model \"e-puck\""));
+  CHECK_THAT(validateFile(kEpuck, reg), Contains("proximity[8]"));
+}
+
+TEST_CASE("documentKind recognises each kind by its keys and rejects the rest", "[scenario]") {
+  CHECK(documentKind(Json::parse(R"({"arena": {}})"), "") == DocumentKind::Scenario);
+  CHECK(documentKind(Json::parse(R"({"controller": {}})"), "") == DocumentKind::Vehicle);
+  CHECK(documentKind(Json::parse(kIdleController), "") == DocumentKind::Controller);
+  CHECK(documentKind(Json::parse(R"({"ticks": []})"), "") == DocumentKind::PerceptScript);
+  CHECK(documentKind(Json::parse(R"({"sensors": {}})"), "") == DocumentKind::RobotModel);
+  try {
+    documentKind(Json::parse(R"({"foo": 1})"), "x.json");
+    FAIL("no error for an unknown document");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == "x.json");
+    CHECK(e.pointer().empty());
+  }
+  CHECK_THROWS_AS(documentKind(Json::parse("[1, 2]"), ""), ConfigError);
+}
+
+TEST_CASE("scenario generator: generated boxes keep clear of the explicit robots", "[scenario]") {
+  // 16 explicit robots on a 4 x 4 grid (pitch 0.23 m from 0.15) and 5 generated boxes
+  // (0.1 x 0.1): each box must keep r + c = 0.037 + 0.05 = 0.087 from every robot centre, as
+  // the generated robots keep from boxes; the world must then build.
+  Json doc = Json::parse(R"({"arena": {"width_m": 1, "height_m": 1}, "seed": 0,
+      "generate": {"boxes": 5, "clearance_m": 0.05}})");
+  doc["robot"] = kEpuck;
+  doc["vehicle"] = Json::parse(kIdleController);
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j)
+      doc["robots"].push_back({{"x_m", 0.15 + 0.23 * i}, {"y_m", 0.15 + 0.23 * j}});
+  }
+  for (const std::uint64_t seed : {0u, 1u, 2u}) {
+    INFO("seed " << seed);
+    Scenario s;
+    try {
+      s = scenarioFromJson(doc, kInlineFile, seed);
+    } catch (const ConfigError& e) {
+      // Too crowded is an acceptable answer; overlapping is not.
+      CHECK(e.pointer() == "/generate");
+      continue;
+    }
+    REQUIRE(s.robots.size() == 16);
+    int too_close = 0;
+    double nearest = 1e9;
+    for (const Box& b : s.world.boxes) {
+      for (const RobotSpec& r : s.robots) {
+        const double d = pointBoxDistance(r.pose.x_m, r.pose.y_m, b);
+        nearest = std::min(nearest, d);
+        too_close += d <= 0.037 + 0.05;
+      }
+    }
+    INFO("nearest robot centre to a generated box: " << nearest << " m");
+    CHECK(too_close == 0);
+    CHECK_NOTHROW(buildWorld(s, registry()));
+  }
+}
