@@ -11,6 +11,7 @@ option(VEHICLES_WERROR "Treat warnings in the project's own code as errors" ON)
 option(VEHICLES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VEHICLES_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(VEHICLES_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(VEHICLES_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -55,6 +56,9 @@ if(VEHICLES_BUILD_TESTS)
 endif()
 if(VEHICLES_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(VEHICLES_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
 
 # find_package(vehicles) for users' own behaviours.

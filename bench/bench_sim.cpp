@@ -1,0 +1,65 @@
+// Simulator throughput in robot-steps per second (robots x steps / wall second, one thread):
+// e-pucks with all 8 IR and 8 light sensors, the radio and the fear + avoid controller, at a
+// constant density of 10 robots per square metre (3 boxes per square metre, one light), for
+// N = 10 ... 10000; and the same with sensing only (no decide phase, a fixed command).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "vehicles/core/controller.h"
+#include "vehicles/sim/builtins.h"
+#include "vehicles/sim/scenario.h"
+
+namespace {
+
+using namespace vehicles;
+using namespace vehicles::sim;
+
+World makeWorld(int robots) {
+  static const Registry registry = builtinRegistry();
+  const std::string root = VEHICLES_SOURCE_DIR;
+  const double side_m = std::sqrt(robots / 10.0);
+  const Json scenario = {{"arena", {{"width_m", side_m}, {"height_m", side_m}}},
+                         {"ambient_irradiance", 1.0},
+                         {"seed", 1},
+                         {"robot", root + "/configs/robots/epuck.json"},
+                         {"vehicle", root + "/configs/vehicles/fear_avoid.json"},
+                         {"lights",
+                          {{{"x_m", side_m / 2},
+                            {"y_m", side_m / 2},
+                            {"intensity", 0.02},
+                            {"attenuation", {0, 0, 1}}}}},
+                         {"generate",
+                          {{"robots", robots},
+                           {"boxes", static_cast<int>(std::lround(0.3 * robots))},
+                           {"clearance_m", 0.01},
+                           {"box", {{"size_x_m", 0.1}, {"size_y_m", 0.1}}}}}};
+  return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
+}
+
+void fullStep(benchmark::State& state) {
+  World world = makeWorld(static_cast<int>(state.range(0)));
+  for (int k = 0; k < 20; ++k) world.step();  // warm-up
+  for (auto _ : state) world.step();
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.counters["robot_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+}
+
+void senseOnly(benchmark::State& state) {
+  World world = makeWorld(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    world.sense();
+    for (int i = 0; i < static_cast<int>(world.robotCount()); ++i) world.setCommand(i, {0.3, 0.35});
+    world.act();
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.counters["robot_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(fullStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();
