@@ -195,7 +195,8 @@ struct Grid {
   int nx = 1, ny = 1;
   std::vector<std::uint32_t> start;  // per cell, into items; size nx * ny + 1
   std::vector<std::uint32_t> items;
-  std::vector<std::uint32_t> count;  // scratch
+  std::vector<std::uint32_t> count;      // scratch
+  std::vector<std::uint32_t> item_cell;  // scratch of fillPoints
 
   void setup(double width_m, double height_m, double cell_m_min) {
     cell_m = std::max(cell_m_min, 1e-3);
@@ -227,6 +228,22 @@ struct Grid {
     for (std::size_t i = 0; i < n; ++i) {
       each(i, [&](std::size_t c) { items[start[c] + count[c]++] = static_cast<std::uint32_t>(i); });
     }
+  }
+  // fill() for points: one cell per item, computed once (a counting sort by cell).
+  template <class Position>
+  void fillPoints(std::size_t n, Position position) {
+    std::fill(count.begin(), count.end(), 0);
+    item_cell.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [x, y] = position(i);
+      item_cell[i] = static_cast<std::uint32_t>(cell(cx(x), cy(y)));
+      ++count[item_cell[i]];
+    }
+    start[0] = 0;
+    for (std::size_t c = 0; c < count.size(); ++c) start[c + 1] = start[c] + count[c];
+    items.resize(n);
+    for (std::size_t i = n; i-- > 0;)
+      items[start[item_cell[i]] + --count[item_cell[i]]] = static_cast<std::uint32_t>(i);
   }
   // Calls f(item) for items of the cells overlapping [x0, x1] x [y0, y1] (items may repeat).
   template <class F>
@@ -334,11 +351,9 @@ struct World::Impl {
   double time_s() const { return static_cast<double>(tick) * def.dt_s; }
 
   void rebuildRobotGrid() {
-    robot_grid.fill(robots.size(),
-                    [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
-                      x0 = x1 = robots[i].pose.x_m;
-                      y0 = y1 = robots[i].pose.y_m;
-                    });
+    robot_grid.fillPoints(robots.size(), [&](std::size_t i) {
+      return std::pair{robots[i].pose.x_m, robots[i].pose.y_m};
+    });
   }
 
   double castRay(double x, double y, double yaw, double max_m, double z, double elevation,
@@ -794,7 +809,7 @@ void World::sense() {
   Impl& s = *impl_;
   s.events.clear();
   s.deliver();
-  s.rebuildRobotGrid();
+  // The robot grid is current: addRobot and collide() rebuild it whenever poses change.
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) s.senseRobot(i);
   });
