@@ -281,7 +281,6 @@ struct World::Impl {
   double max_radius_m = 0.0;  // over all robots
   double max_reach_m = 0.0;   // sensor offset + ray length, over all robots
   std::unique_ptr<ThreadPool> pool;
-  bool commands_ready = false;
   std::vector<BoxFrame> frames;  // def.boxes with precomputed orientation
   // Boxes inflated by the largest sensor offset, so that one grid walk along the segment from a
   // robot's centre to a light finds every box that may occlude any of its sensors.
@@ -626,13 +625,15 @@ struct World::Impl {
   }
 
   // --- phase 5: collisions --------------------------------------------------------------
-  std::vector<int> touched;    // collide(): what each robot first touched this step
+  // collide(): what each robot first touched this step (Event::other codes), or kNothing.
+  static constexpr int kNothing = std::numeric_limits<int>::min();
+  std::vector<int> touched;
   std::vector<char> touching;  // collide(): whether it touched anything
   std::vector<int> senders;    // deliver(): robots with messages to send
 
   void collide() {
     const std::size_t n = robots.size();
-    touched.assign(n, 0);
+    touched.assign(n, kNothing);
     touching.assign(n, 0);
     // Passes of static push-out and pairwise separation; a pass that moves nobody proves the
     // state clear, so the check below can be skipped.
@@ -641,7 +642,7 @@ struct World::Impl {
       bool pushed = false, moved = false;
       for (std::size_t i = 0; i < n; ++i) {
         if (const int t = resolveStatic(robots[i])) {
-          touched[i] = touched[i] ? touched[i] : t;
+          if (touched[i] == kNothing) touched[i] = t;
           touching[i] = 1;
           moved = true;
         }
@@ -668,8 +669,8 @@ struct World::Impl {
                            a.pose.y_m -= dy / d * push;
                            b.pose.x_m += dx / d * push;
                            b.pose.y_m += dy / d * push;
-                           if (!touched[i]) touched[i] = static_cast<int>(j);
-                           if (!touched[j]) touched[j] = static_cast<int>(i);
+                           if (touched[i] == kNothing) touched[i] = static_cast<int>(j);
+                           if (touched[j] == kNothing) touched[j] = static_cast<int>(i);
                            touching[i] = touching[j] = 1;
                            pushed = true;
                          });
@@ -695,8 +696,7 @@ struct World::Impl {
       RobotState& r = robots[i];
       const bool now = touching[i];
       if (now && !r.in_contact) {
-        Event e{Event::Kind::Collision, tick, time_s(), int(i),
-                touched[i] > 0 ? touched[i] : touched[i]};
+        Event e{Event::Kind::Collision, tick, time_s(), int(i), touched[i]};
         events.push_back(std::move(e));
       }
       r.in_contact = now;
@@ -844,7 +844,6 @@ void World::decide() {
   for (auto& ev : s.robot_events) {
     for (auto& e : ev) s.events.push_back(std::move(e));
   }
-  s.commands_ready = true;
 }
 
 void World::setCommand(int robot, WheelCommand command) {
@@ -859,7 +858,6 @@ void World::act() {
   }
   s.collide();
   ++s.tick;
-  s.commands_ready = false;
   for (Observer* o : s.observers) o->onStep(*this);
 }
 

@@ -145,7 +145,11 @@ TEST_CASE("two robots driven head-on do not overlap", "[collisions]") {
     w.setCommand(0, {1, 1});
     w.setCommand(1, {1, 1});
     w.act();
-    for (const auto& e : w.events()) collision_events += e.kind == Event::Kind::Collision;
+    for (const auto& e : w.events()) {
+      if (e.kind != Event::Kind::Collision) continue;
+      ++collision_events;
+      CHECK(e.other == 1 - e.robot);  // each names the other robot (robot 0 included)
+    }
     const double d = std::hypot(w.robot(0).pose.x_m - w.robot(1).pose.x_m,
                                 w.robot(0).pose.y_m - w.robot(1).pose.y_m);
     REQUIRE(d >= 2 * 0.037 - 1e-6);
