@@ -290,6 +290,7 @@ struct World::Impl {
   struct GroupConstants {
     std::vector<double> cos_yaw, sin_yaw;
     double cos_elevation = 1.0, tan_elevation = 0.0;
+    double raw_min = 0.0, raw_max = 0.0;  // the table's value range, to clamp noisy readings
     std::uint64_t purpose = 0;
   };
   std::map<const RobotModel*, std::vector<GroupConstants>> constants;
@@ -483,8 +484,6 @@ struct World::Impl {
       const GroupConstants& k = consts[gi];
       SensorGroup& out = *robot_groups[i][gi];
       RandomStream noise(def.seed, i, tick, k.purpose);
-      const double lo = std::min(g.table.value.front(), g.table.value.back());
-      const double hi = std::max(g.table.value.front(), g.table.value.back());
       if (g.kind == SensorKind::Light && g.occlusion && !occluders_ready) {
         // One grid walk per light from the robot's centre finds every possible occluder.
         occluders.boxes.clear();
@@ -516,7 +515,7 @@ struct World::Impl {
         const LookupTable::Sample t = g.table.at(stimulus);
         double raw = t.value;
         if (g.noise && t.sigma > 0) raw *= 1.0 + t.sigma * noise.normal();
-        raw = std::clamp(raw, lo, hi);
+        raw = std::clamp(raw, k.raw_min, k.raw_max);
         out.raw[n] = raw;
         out.value[n] = g.normalise(raw);
       }
@@ -768,6 +767,8 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       k.cos_elevation = std::cos(g.elevation_rad);
       k.tan_elevation = std::tan(g.elevation_rad);
       k.purpose = purposeKey(g.name);
+      k.raw_min = std::min(g.table.value.front(), g.table.value.back());
+      k.raw_max = std::max(g.table.value.front(), g.table.value.back());
       consts.push_back(std::move(k));
     }
   }

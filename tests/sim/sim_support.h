@@ -2,6 +2,8 @@
 // read no sensors (one idle, one that sends every tick), inline robot models and small worlds.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +16,16 @@
 namespace vehicles::simtest {
 
 using namespace vehicles::sim;
+
+// Distance from a point to an oriented box's surface (0 inside), computed independently of the
+// library, as the oracle of collision and placement tests.
+inline double pointBoxDistance(double x, double y, const Box& b) {
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
+  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
+  return std::hypot(std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0),
+                    std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0));
+}
 
 // The registry of built-in types, built once.
 inline const Registry& registry() {

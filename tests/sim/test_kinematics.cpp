@@ -5,6 +5,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "sim_support.h"
 #include "vehicles/core/random.h"
 #include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
@@ -13,6 +14,7 @@
 using namespace vehicles;
 using namespace vehicles::sim;
 using Catch::Matchers::WithinAbs;
+using vehicles::simtest::pointBoxDistance;
 
 namespace {
 
@@ -111,13 +113,7 @@ TEST_CASE("walls and boxes stop a robot driven into them", "[collisions]") {
   w.addRobot(bareModel(), {0.5, 0.6, kPi / 2}, idle());   // facing the box's lower face
   w.addRobot(bareModel(), {0.8, 0.1, kPi / 2}, idle());   // toward the rotated box: slides off
   // Distance from a robot's centre to a box's surface.
-  auto gap = [](const Pose& p, const Box& b) {
-    const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-    const double lx = c * (p.x_m - b.x_m) + s * (p.y_m - b.y_m);
-    const double ly = -s * (p.x_m - b.x_m) + c * (p.y_m - b.y_m);
-    return std::hypot(std::max(std::abs(lx) - b.size_x_m / 2, 0.0),
-                      std::max(std::abs(ly) - b.size_y_m / 2, 0.0));
-  };
+  auto gap = [](const Pose& p, const Box& b) { return pointBoxDistance(p.x_m, p.y_m, b); };
   for (int k = 0; k < 200; ++k) {
     w.sense();
     w.decide();
@@ -196,14 +192,7 @@ TEST_CASE("random wheel commands for 10^5 steps: nobody leaves or tunnels", "[co
       REQUIRE(p.x_m <= 2.0 - r + tol);
       REQUIRE(p.y_m >= r - tol);
       REQUIRE(p.y_m <= 2.0 - r + tol);
-      for (const Box& b : def.boxes) {
-        const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-        const double lx = c * (p.x_m - b.x_m) + s * (p.y_m - b.y_m);
-        const double ly = -s * (p.x_m - b.x_m) + c * (p.y_m - b.y_m);
-        const double gap = std::hypot(std::max(std::abs(lx) - b.size_x_m / 2, 0.0),
-                                      std::max(std::abs(ly) - b.size_y_m / 2, 0.0));
-        REQUIRE(gap >= r - tol);
-      }
+      for (const Box& b : def.boxes) REQUIRE(pointBoxDistance(p.x_m, p.y_m, b) >= r - tol);
       for (int j = i + 1; j < 50; ++j) {
         const Pose& q = w.robot(j).pose;
         REQUIRE(std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= 2 * r - tol);

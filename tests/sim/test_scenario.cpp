@@ -39,15 +39,6 @@ Json generated(std::uint64_t seed) {
   return doc;
 }
 
-// Distance from a point to an oriented box (0 inside), computed independently of the library.
-double pointBoxDistance(double x, double y, const Box& b) {
-  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
-  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
-  return std::hypot(std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0),
-                    std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0));
-}
-
 ConfigError scenarioError(const std::string& text) {
   try {
     const Scenario s = scenarioFromJson(Json::parse(text), kInlineFile);
