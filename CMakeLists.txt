@@ -48,6 +48,7 @@ add_subdirectory(core)
 add_subdirectory(behaviors)
 add_subdirectory(arbiters)
 add_subdirectory(sim)
+add_subdirectory(experiment)
 add_subdirectory(cli)
 
 if(VEHICLES_BUILD_TESTS)
