@@ -81,6 +81,21 @@ double pointBoxDistance(double x, double y, const Box& b) {
 
 double boxRadius(const Box& b) { return 0.5 * std::hypot(b.size_x_m, b.size_y_m); }
 
+// A "robot" entry: a model file name or an inline model object.
+void readModelRef(const Json& v, const JsonPointer& at, const std::string& file, RobotSpec& spec) {
+  if (v.is_object()) {
+    spec.model.clear();
+    spec.model_json = v;
+    spec.model_at = at.to_string();
+  } else if (v.is_string()) {
+    spec.model = resolve(file, v.get<std::string>());
+    spec.model_json = nullptr;
+  } else {
+    throw ConfigError("", at.to_string(), "a robot model file name or an inline robot model",
+                      describe(v));
+  }
+}
+
 }  // namespace
 
 void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
@@ -169,7 +184,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     rejectUnknownKeys(
         document, root,
         {"$schema", "description", "arena", "ambient_irradiance", "dt_s", "duration_s", "seed",
-         "threads", "robot", "vehicle", "boxes", "lights", "robots", "generate"},
+         "world_seed", "threads", "robot", "vehicle", "boxes", "lights", "robots", "generate"},
         "a scenario");
     Scenario s;
     s.file = file;
@@ -194,12 +209,14 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     w.seed = seed ? *seed
                   : static_cast<std::uint64_t>(
                         detail::integer(document, root, "seed", 0, 0, (1ll << 53)));
+    s.world_seed = document.contains("world_seed")
+                       ? static_cast<std::uint64_t>(
+                             detail::integer(document, root, "world_seed", 0, 0, (1ll << 53)))
+                       : w.seed;
     w.threads = static_cast<int>(detail::integer(document, root, "threads", 1, 1, 256));
     RobotSpec base;
-    if (document.contains("robot")) {
-      base.model =
-          resolve(file, readString(document["robot"], JsonPointer("/robot"), "a robot model file"));
-    }
+    if (document.contains("robot"))
+      readModelRef(document["robot"], JsonPointer("/robot"), file, base);
     if (document.contains("vehicle")) {
       const Json& v = document["vehicle"];
       if (v.is_string()) {
@@ -238,9 +255,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
             detail::requiredNumber(r, at, "x_m", -kInf, kInf),
             detail::requiredNumber(r, at, "y_m", -kInf, kInf),
             detail::number(r, at, "yaw_rad", 0.0, -4 * std::numbers::pi, 4 * std::numbers::pi)};
-        if (r.contains("robot")) {
-          spec.model = resolve(file, readString(r["robot"], at / "robot", "a robot model file"));
-        }
+        if (r.contains("robot")) readModelRef(r["robot"], at / "robot", file, spec);
         if (r.contains("vehicle")) {
           if (r["vehicle"].is_object()) {
             spec.vehicle.clear();
@@ -273,7 +288,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
       if (g.contains("light")) gen.light = readLight(g["light"], at / "light", Light{}, false);
       const double radius = detail::number(g, at, "robot_radius_m", 0.037, 1e-4, kInf);
       try {
-        generate(gen, w.seed, w, s.robots, base, radius);
+        generate(gen, s.world_seed, w, s.robots, base, radius);
       } catch (const std::runtime_error& e) {
         throw ConfigError("", at.to_string(), "objects that fit in the arena", e.what());
       }
@@ -298,6 +313,7 @@ Scenario loadScenario(const std::string& path, std::optional<std::uint64_t> seed
 World buildWorld(const Scenario& scenario, const Registry& registry) {
   World world(scenario.world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;
+  std::vector<std::pair<const Json*, std::shared_ptr<const RobotModel>>> inline_models;
   std::map<std::string, Json> vehicles;
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
     const RobotSpec& spec = scenario.robots[i];
@@ -313,26 +329,44 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
     } else {
       doc = spec.vehicle_json;
     }
-    std::string model_file = spec.model;
-    if (model_file.empty() && doc.is_object() && doc.contains("robot") &&
-        doc["robot"].is_string()) {
-      model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
-    }
-    if (model_file.empty()) {
-      throw ConfigError(scenario.file, where,
-                        "a robot model (\"robot\" in the scenario, the robot or its vehicle)",
-                        "none");
-    }
-    auto m = models.find(model_file);
-    if (m == models.end()) {
-      m = models
-              .emplace(model_file, std::make_shared<const RobotModel>(
-                                       robotModelFromJson(loadJsonFile(model_file), model_file)))
-              .first;
+    std::shared_ptr<const RobotModel> model;
+    if (!spec.model_json.is_null()) {
+      // Inline models are parsed once per distinct content.
+      for (const auto& [json, parsed] : inline_models) {
+        if (*json == spec.model_json) model = parsed;
+      }
+      if (!model) {
+        try {
+          model = std::make_shared<const RobotModel>(robotModelFromJson(spec.model_json, ""));
+        } catch (const ConfigError& e) {
+          // Found in the scenario (top-level or per robot): point into it.
+          throw ConfigError(scenario.file, spec.model_at + e.pointer(), e.expected(), e.found());
+        }
+        inline_models.emplace_back(&spec.model_json, model);
+      }
+    } else {
+      std::string model_file = spec.model;
+      if (model_file.empty() && doc.is_object() && doc.contains("robot") &&
+          doc["robot"].is_string()) {
+        model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
+      }
+      if (model_file.empty()) {
+        throw ConfigError(scenario.file, where,
+                          "a robot model (\"robot\" in the scenario, the robot or its vehicle)",
+                          "none");
+      }
+      auto m = models.find(model_file);
+      if (m == models.end()) {
+        m = models
+                .emplace(model_file, std::make_shared<const RobotModel>(
+                                         robotModelFromJson(loadJsonFile(model_file), model_file)))
+                .first;
+      }
+      model = m->second;
     }
     Controller controller = controllerFromDocument(doc, registry, vehicle_file);
     try {
-      world.addRobot(m->second, spec.pose, std::move(controller));
+      world.addRobot(model, spec.pose, std::move(controller));
     } catch (const std::invalid_argument& e) {
       throw ConfigError(scenario.file, where, "a robot that fits its world", e.what());
     }
@@ -365,6 +399,7 @@ Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
   for (const RobotSpec& r : s.robots) {
     Json j = {{"x_m", r.pose.x_m}, {"y_m", r.pose.y_m}, {"yaw_rad", r.pose.yaw_rad}};
     if (!r.model.empty()) j["robot"] = path(r.model);
+    if (!r.model_json.is_null()) j["robot"] = r.model_json;
     if (!r.vehicle.empty()) {
       j["vehicle"] = path(r.vehicle);
     } else {
@@ -378,6 +413,7 @@ Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
           {"dt_s", w.dt_s},
           {"duration_s", s.duration_s},
           {"seed", w.seed},
+          {"world_seed", s.world_seed},
           {"threads", w.threads},
           {"boxes", boxes},
           {"lights", lights},
@@ -411,6 +447,7 @@ Json scenarioSchema() {
                           {{"$ref", "#/definitions/vehicle"}},
                           {{"$ref", "#/definitions/controller"}}}}};
   const Json count = {{"type", "integer"}, {"minimum", 0}};
+  const Json model = {{"anyOf", {{{"type", "string"}}, {{"$ref", "#/definitions/robot_model"}}}}};
   return object({{"$schema", doc},
                  {"description", doc},
                  {"arena", object({{"width_m", positive},
@@ -423,7 +460,8 @@ Json scenarioSchema() {
                  {"duration_s", nonneg},
                  {"seed", count},
                  {"threads", {{"type", "integer"}, {"minimum", 1}}},
-                 {"robot", doc},
+                 {"world_seed", count},
+                 {"robot", model},
                  {"vehicle", vehicle},
                  {"boxes", {{"type", "array"}, {"items", object(box_props, {"x_m", "y_m"})}}},
                  {"lights", {{"type", "array"}, {"items", object(light_props, {"x_m", "y_m"})}}},
@@ -432,7 +470,8 @@ Json scenarioSchema() {
                    {"items", object({{"x_m", number},
                                      {"y_m", number},
                                      {"yaw_rad", number},
-                                     {"robot", doc},
+                                     {"world_seed", count},
+                                     {"robot", model},
                                      {"vehicle", vehicle},
                                      {"doc", doc}},
                                     {"x_m", "y_m"})}}},

@@ -387,3 +387,67 @@ TEST_CASE("scenario generator: generated boxes keep clear of the explicit robots
     CHECK_NOTHROW(buildWorld(s, registry()));
   }
 }
+
+TEST_CASE("scenario generator: fewer robots give the same world with the later robots removed",
+          "[scenario]") {
+  const Scenario ten = scenarioFromJson(generated(11), kInlineFile);
+  Json doc = generated(11);
+  doc["generate"]["robots"] = 3;
+  const Scenario three = scenarioFromJson(doc, kInlineFile);
+  checkSameWorld(ten.world, three.world);
+  REQUIRE(three.robots.size() == 3);
+  for (std::size_t i = 0; i < 3; ++i) CHECK(three.robots[i].pose == ten.robots[i].pose);
+}
+
+TEST_CASE("scenario: world_seed places the objects, seed alone drives the noise", "[scenario]") {
+  Json doc = generated(5);
+  doc["world_seed"] = 40;
+  const Scenario a = scenarioFromJson(doc, kInlineFile);
+  const Scenario b = scenarioFromJson(doc, kInlineFile, 6);  // another run seed, same world
+  const Scenario c = scenarioFromJson(generated(40), kInlineFile);
+  CHECK(a.world_seed == 40);
+  CHECK(a.world.seed == 5);
+  CHECK(b.world.seed == 6);
+  CHECK(a.world.boxes == b.world.boxes);
+  CHECK(a.world.boxes == c.world.boxes);
+  CHECK(a.world.lights == c.world.lights);
+  REQUIRE(a.robots.size() == c.robots.size());
+  for (std::size_t i = 0; i < a.robots.size(); ++i) CHECK(a.robots[i].pose == c.robots[i].pose);
+  // Without world_seed the seed places them, and saving writes the world seed explicitly.
+  const Scenario d = scenarioFromJson(generated(5), kInlineFile);
+  CHECK(d.world_seed == 5);
+  CHECK(scenarioToJson(a)["world_seed"] == 40);
+}
+
+TEST_CASE("scenario: an inline robot model works like its file and errors point into it",
+          "[scenario]") {
+  Json doc = generated(2);
+  Json model = loadJsonFile(kEpuck);
+  model["radio"]["range_m"] = 0.25;
+  doc["robot"] = model;
+  const Scenario s = scenarioFromJson(doc, kInlineFile);
+  const World w = buildWorld(s, registry());
+  REQUIRE(w.robotCount() == 10);
+  CHECK(w.robot(0).model->radio.range_m == 0.25);
+  // All ten robots share one parsed model.
+  CHECK(w.robot(0).model == w.robot(9).model);
+  // The round trip keeps it inline.
+  const Scenario t = scenarioFromJson(Json::parse(scenarioToJson(s).dump()), kInlineFile);
+  CHECK(buildWorld(t, registry()).robot(3).model->radio.range_m == 0.25);
+
+  doc["robot"]["radio"]["range_m"] = "far";
+  try {
+    buildWorld(scenarioFromJson(doc, kInlineFile), registry());
+    FAIL("no error for a bad inline model");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == kInlineFile);
+    CHECK(e.pointer() == "/robot/radio/range_m");
+  }
+  doc["robot"] = 3;
+  try {
+    scenarioFromJson(doc, kInlineFile);
+    FAIL("no error for a robot that is a number");
+  } catch (const ConfigError& e) {
+    CHECK(e.pointer() == "/robot");
+  }
+}

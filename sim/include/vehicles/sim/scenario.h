@@ -3,6 +3,7 @@
 //
 //   {"arena": {"width_m": 1, "height_m": 1}, "dt_s": 0.032, "duration_s": 60, "seed": 7,
 //    "robot": "../robots/epuck.json", "vehicle": "../vehicles/fear_2a.json",
+//    (both "robot" and "vehicle" may also be given inline as objects)
 //    "boxes": [{"x_m": 0.3, "y_m": 0.7, "yaw_rad": 0.4, "size_x_m": 0.1, "size_y_m": 0.1}],
 //    "lights": [{"x_m": 0.5, "y_m": 0.5, "intensity": 2}],
 //    "robots": [{"x_m": 0.2, "y_m": 0.2, "yaw_rad": 0}],
@@ -21,9 +22,11 @@ namespace vehicles::sim {
 
 struct RobotSpec {
   Pose pose;
-  std::string model;    // robot model file (absolute or relative to the working directory)
-  std::string vehicle;  // vehicle or controller file; "" when vehicle_json is used
-  Json vehicle_json;    // an inline vehicle/controller document (null when from a file)
+  std::string model;     // robot model file (absolute or relative to the working directory)
+  Json model_json;       // an inline robot model (null when from a file)
+  std::string model_at;  // JSON pointer of the inline model in the scenario file (for errors)
+  std::string vehicle;   // vehicle or controller file; "" when vehicle_json is used
+  Json vehicle_json;     // an inline vehicle/controller document (null when from a file)
 };
 
 // What the generator places, after the scenario's explicit objects.
@@ -41,11 +44,15 @@ struct GeneratorDef {
 struct Scenario {
   std::string file;  // where it was loaded from ("" inline)
   WorldDef world;
+  // Seeds the generator ("world_seed" in the file; the run's seed when absent), so that runs
+  // with different noise seeds can share one world.
+  std::uint64_t world_seed = 0;
   double duration_s = 60.0;
   std::vector<RobotSpec> robots;  // explicit and generated
 };
 
-// Parses a scenario; seed and duration_s may be overridden (the generator uses the seed).
+// Parses a scenario; seed and duration_s may be overridden. The generator uses "world_seed"
+// when the file has one, else the (possibly overridden) seed.
 // Throws ConfigError naming file and pointer, also for unplaceable generated objects.
 Scenario scenarioFromJson(const Json& document, const std::string& file,
                           std::optional<std::uint64_t> seed = {},
