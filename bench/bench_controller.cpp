@@ -1,5 +1,5 @@
 // Controller::step per tick: fear + avoid_obstacles + cruise under subsumption, weighted fusion
-// and voting, and the mobbing state machine of configs/vehicles/mobbing.json, each on a percept
+// and voting, and the mobbing state machine of configs/mobbing/controller.json, each on a percept
 // of 8 light and 8 proximity sensors at the e-puck's yaws (the mobbing vehicle with a two-message
 // inbox). Each runs with a fresh decision per tick ("returning") and with one reused decision
 // ("reusing"). items_per_second is controller steps per second; allocs_per_step counts heap
@@ -91,7 +91,7 @@ Controller fromArbiter(const char* arbiter) {
 }
 
 Controller mobbing() {
-  const std::string path = std::string(VEHICLES_SOURCE_DIR) + "/configs/vehicles/mobbing.json";
+  const std::string path = std::string(VEHICLES_SOURCE_DIR) + "/configs/mobbing/controller.json";
   return vehicles::controllerFromDocument(vehicles::loadJsonFile(path), registry(), path);
 }
 

@@ -12,6 +12,7 @@
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
+#include "vehicles/experiment/documents.h"
 #include "vehicles/sim/documents.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
@@ -57,7 +58,7 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
   int code = 0;
   for (const auto& file : files) {
     try {
-      out << file << ": ok (" << sim::validateFile(file, registry) << ")\n";
+      out << file << ": ok (" << experiment::validateAnyFile(file, registry) << ")\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";
       code = 1;
@@ -127,7 +128,7 @@ int list(const Registry& registry, ListFormat format, std::ostream& out) {
 }
 
 int schema(const Registry& registry, std::ostream& out) {
-  out << sim::fullSchema(registry).dump(2) << "\n";
+  out << experiment::fullSchema(registry).dump(2) << "\n";
   return 0;
 }
 

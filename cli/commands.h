@@ -32,4 +32,27 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
 int decide(const Registry& registry, const std::string& file, const std::string& script,
            bool as_json, std::ostream& out, std::ostream& err);
 
+struct SweepCommand {
+  std::string experiment;
+  std::string out_dir;  // "" for results/<experiment file stem>
+  int jobs = 1;
+  bool resume = false;
+  bool quiet = false;
+  std::string shard;  // "i/n" or ""
+  std::string command_line;
+};
+// Runs an experiment's sweep, prints the summary tables (progress on err when it is a terminal).
+int sweep(const Registry& registry, const SweepCommand& command, std::ostream& out,
+          std::ostream& err);
+
+struct MergeCommand {
+  std::string experiment;
+  std::string out_dir;
+  std::vector<std::string> shards;
+  std::string command_line;
+};
+// Joins shard folders into one output folder, as one machine would have written it.
+int merge(const Registry& registry, const MergeCommand& command, std::ostream& out,
+          std::ostream& err);
+
 }  // namespace vehicles::cli

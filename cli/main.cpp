@@ -71,6 +71,41 @@ int main(int argc, char** argv) {
     code = vehicles::cli::run(registry, run_options, std::cout, std::cerr);
   });
 
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line.append(i ? " " : "").append(argv[i]);
+
+  vehicles::cli::SweepCommand sweep_command;
+  sweep_command.command_line = command_line;
+  auto* sweep =
+      app.add_subcommand("sweep", "run an experiment's factorial sweep, print its tables");
+  sweep->add_option("EXPERIMENT", sweep_command.experiment, "experiment JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sweep->add_option("--out", sweep_command.out_dir,
+                    "output folder (default results/<experiment name>)");
+  sweep->add_option("--jobs,-j", sweep_command.jobs, "worker threads (0: all cores; default 1)")
+      ->check(CLI::NonNegativeNumber);
+  sweep->add_flag("--resume", sweep_command.resume,
+                  "continue the sweep recorded in the output folder");
+  sweep->add_flag("--quiet,-q", sweep_command.quiet, "no progress or timing lines");
+  sweep->add_option("--shard", sweep_command.shard,
+                    "run only shard i of n (i/n); join the shards with merge");
+  sweep->callback(
+      [&] { code = vehicles::cli::sweep(registry, sweep_command, std::cout, std::cerr); });
+
+  vehicles::cli::MergeCommand merge_command;
+  merge_command.command_line = command_line;
+  auto* merge = app.add_subcommand("merge", "join the output folders of sweep shards");
+  merge->add_option("EXPERIMENT", merge_command.experiment, "experiment JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  merge->add_option("--out", merge_command.out_dir, "output folder");
+  merge->add_option("SHARD_DIR", merge_command.shards, "the shards' output folders")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  merge->callback(
+      [&] { code = vehicles::cli::merge(registry, merge_command, std::cout, std::cerr); });
+
   CLI11_PARSE(app, argc, argv);
   return code;
 }

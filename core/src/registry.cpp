@@ -161,6 +161,8 @@ void checkParam(const ParamSpec& spec, const Json& value, const JsonPointer& whe
   }
 }
 
+}  // namespace
+
 Json paramSchema(const ParamSpec& spec) {
   Json s;
   auto bounds = [&](Json& target) {
@@ -206,8 +208,6 @@ Json paramSchema(const ParamSpec& spec) {
   if (!spec.default_value.is_null()) s["default"] = spec.default_value;
   return s;
 }
-
-}  // namespace
 
 void rejectUnknownKeys(const Json& object, const JsonPointer& where,
                        const std::vector<std::string>& allowed, const std::string& what) {
@@ -328,15 +328,21 @@ Params Registry::validate(const Json& node, const JsonPointer& where,
                           (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
   }
 
+  return validateParams(*type, node, where, node_name);
+}
+
+Params validateParams(const TypeInfo& type, const Json& node, const JsonPointer& where,
+                      const std::string& node_name) {
+  const std::string& type_name = type.name;
   std::vector<std::string> allowed = {std::string(kTypeKey), std::string(kDocKey)};
-  for (const auto& p : type->params) allowed.push_back(p.name);
+  for (const auto& p : type.params) allowed.push_back(p.name);
   rejectUnknownKeys(node, where, allowed, "\"" + type_name + "\"");
   if (node.contains(kDocKey)) {
     readString(node[std::string(kDocKey)], where / std::string(kDocKey), "a string");
   }
 
   Json values = Json::object();
-  for (const auto& spec : type->params) {
+  for (const auto& spec : type.params) {
     auto it = node.find(spec.name);
     if (it == node.end()) {
       if (spec.required()) {
@@ -351,7 +357,7 @@ Params Registry::validate(const Json& node, const JsonPointer& where,
     checkParam(spec, *it, where / spec.name);
     values[spec.name] = *it;
   }
-  return Params(*type, std::move(values), where, node_name);
+  return Params(type, std::move(values), where, node_name);
 }
 
 Json Registry::schema() const {

@@ -69,16 +69,6 @@ bool inside(const WorldDef& w, double x, double y, double margin) {
   return x >= margin && y >= margin && x <= w.width_m - margin && y <= w.height_m - margin;
 }
 
-// Distance from a point to a box (0 inside).
-double pointBoxDistance(double x, double y, const Box& b) {
-  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
-  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
-  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
-  const double dx = std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0);
-  const double dy = std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0);
-  return std::hypot(dx, dy);
-}
-
 double boxRadius(const Box& b) { return 0.5 * std::hypot(b.size_x_m, b.size_y_m); }
 
 // A "robot" entry: a model file name or an inline model object.
@@ -98,6 +88,15 @@ void readModelRef(const Json& v, const JsonPointer& at, const std::string& file,
 
 }  // namespace
 
+double distanceToBox(double x, double y, const Box& b) {
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  const double lx = c * (x - b.x_m) + s * (y - b.y_m);
+  const double ly = -s * (x - b.x_m) + c * (y - b.y_m);
+  const double dx = std::max(std::abs(lx) - 0.5 * b.size_x_m, 0.0);
+  const double dy = std::max(std::abs(ly) - 0.5 * b.size_y_m, 0.0);
+  return std::hypot(dx, dy);
+}
+
 void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
               std::vector<RobotSpec>& robots, const RobotSpec& robot_template,
               double robot_radius_m) {
@@ -116,7 +115,7 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
       const double x = rng.uniform(0, world.width_m), y = rng.uniform(0, world.height_m);
       if (!inside(world, x, y, gen.wall_clearance_m)) continue;
       bool clear = true;
-      for (const Box& b : world.boxes) clear = clear && pointBoxDistance(x, y, b) > c;
+      for (const Box& b : world.boxes) clear = clear && distanceToBox(x, y, b) > c;
       if (!clear) continue;
       Light l = gen.light;
       l.x_m = x;
@@ -141,10 +140,10 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
       for (const Box& o : world.boxes) {
         clear = clear && std::hypot(o.x_m - b.x_m, o.y_m - b.y_m) > r + boxRadius(o) + c;
       }
-      for (const Light& l : world.lights) clear = clear && pointBoxDistance(l.x_m, l.y_m, b) > c;
+      for (const Light& l : world.lights) clear = clear && distanceToBox(l.x_m, l.y_m, b) > c;
       // Robots given explicitly are already in place.
       for (const RobotSpec& o : robots) {
-        clear = clear && pointBoxDistance(o.pose.x_m, o.pose.y_m, b) > robot_radius_m + c;
+        clear = clear && distanceToBox(o.pose.x_m, o.pose.y_m, b) > robot_radius_m + c;
       }
       if (!clear) continue;
       world.boxes.push_back(b);
@@ -163,8 +162,7 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
       const double x = spec.pose.x_m, y = spec.pose.y_m;
       if (!inside(world, x, y, robot_radius_m + gen.wall_clearance_m)) continue;
       bool clear = true;
-      for (const Box& b : world.boxes)
-        clear = clear && pointBoxDistance(x, y, b) > robot_radius_m + c;
+      for (const Box& b : world.boxes) clear = clear && distanceToBox(x, y, b) > robot_radius_m + c;
       for (const RobotSpec& o : robots) {
         clear = clear && std::hypot(o.pose.x_m - x, o.pose.y_m - y) > 2 * robot_radius_m + c;
       }

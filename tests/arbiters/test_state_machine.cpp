@@ -1,4 +1,4 @@
-// The state machine: the mobbing call/acknowledge protocol of configs/vehicles/mobbing.json
+// The state machine: the mobbing call/acknowledge protocol of configs/mobbing/controller.json
 // driven by scripted percepts, and small inline machines for each condition, action and rule of
 // the transition semantics.
 #include <algorithm>
@@ -33,7 +33,7 @@ constexpr double kDt = 0.032;  // s per tick in the scripts below
 using vehicles::testsupport::Rig;
 
 const std::string kMobbingPath =
-    std::string(VEHICLES_SOURCE_DIR) + "/configs/vehicles/mobbing.json";
+    std::string(VEHICLES_SOURCE_DIR) + "/configs/mobbing/controller.json";
 // The machine is the inline root arbiter of the vehicle's controller: named by its pointer.
 const std::string kMachine = "/controller/arbiter";
 
@@ -134,21 +134,21 @@ TEST_CASE("mobbing: hearing \"must mob\" answers \"ok\" and switches to mob in t
   CHECK(traced(d) == std::vector<std::string>{"chase", "avoid", "cruise"});
 }
 
-TEST_CASE("mobbing: a caller (\"must mob\" sent while light max > 0.6) mobs on hearing \"ok\"",
+TEST_CASE("mobbing: a caller (\"must mob\" sent while light max > 0.9) mobs on hearing \"ok\"",
           "[state_machine]") {
   Rig rig;
   Controller robot = loadMobbing(rig.registry);
   Script script;
 
-  // Light 0.8 from the left: max = 0.8 cos(1.5708 - pi/2) ~ 0.8 > 0.6 -> call.
-  const Decision call = robot.step(script.next(0.8));
+  // Light 0.95 from the left: max = 0.95 cos(1.5708 - pi/2) ~ 0.95 > 0.9 -> call.
+  const Decision call = robot.step(script.next(0.95));
   CHECK(robot.state() == "avoid");
   CHECK(call.outbox == std::vector<OutgoingMessage>{{1, "must mob"}});
   CHECK(call.winner == "flee");
   CHECK(call.command.left > call.command.right);  // fleeing: turns away from the light
   CHECK(robot.memory().sent.count("must mob") == 1);
 
-  const Decision ack = robot.step(script.next(0.8, {"ok"}));
+  const Decision ack = robot.step(script.next(0.95, {"ok"}));
   CHECK(robot.state() == "mob");
   REQUIRE(ack.state_changes.size() == 1);
   CHECK(ack.state_changes[0].machine == kMachine);
@@ -160,24 +160,24 @@ TEST_CASE("mobbing: a caller (\"must mob\" sent while light max > 0.6) mobs on h
 }
 
 TEST_CASE(
-    "mobbing: the call is sent only strictly above 0.6, and only from the next tick on "
+    "mobbing: the call is sent only strictly above 0.9, and only from the next tick on "
     "does it count for \"ok\"",
     "[state_machine]") {
   Rig rig;
   Controller robot = loadMobbing(rig.registry);
-  SECTION("light max exactly 0.6 or below: no call") {
-    CHECK(robot.step(withProximity(lightValues(std::vector<double>(8, 0.6)))).outbox.empty());
-    CHECK(robot.step(withProximity(lightValues({0, 0, 0, 0, 0, 0.55, 0, 0}))).outbox.empty());
+  SECTION("light max exactly 0.9 or below: no call") {
+    CHECK(robot.step(withProximity(lightValues(std::vector<double>(8, 0.9)))).outbox.empty());
+    CHECK(robot.step(withProximity(lightValues({0, 0, 0, 0, 0, 0.85, 0, 0}))).outbox.empty());
     CHECK(robot.memory().sent.empty());
   }
   SECTION("calling and hearing \"ok\" in the same first tick does not switch yet") {
     // Transitions are checked before the state's "while" rules send the call.
     Script script;
-    const Decision first = robot.step(script.next(0.9, {"ok"}));
+    const Decision first = robot.step(script.next(0.95, {"ok"}));
     CHECK(sent(first, "must mob"));
     CHECK(robot.state() == "avoid");
     CHECK(first.state_changes.empty());
-    robot.step(script.next(0.9, {"ok"}));
+    robot.step(script.next(0.95, {"ok"}));
     CHECK(robot.state() == "mob");
   }
 }
@@ -203,7 +203,7 @@ TEST_CASE("mobbing: nothing switches back from mob", "[state_machine]") {
   REQUIRE(robot.state() == "mob");
   for (int i = 0; i < 300; ++i) {
     // No input, strong light, "ok" and both: still mob.
-    const double light = (i % 3 == 0) ? 0.9 : 0.0;
+    const double light = (i % 3 == 0) ? 0.95 : 0.0;
     const std::vector<std::string> in =
         (i % 5 == 0) ? std::vector<std::string>{"ok"} : std::vector<std::string>{};
     const Decision d = robot.step(script.next(light, in));
@@ -232,8 +232,8 @@ TEST_CASE("mobbing: reset() returns to avoid and clears memory", "[state_machine
   Rig rig;
   Controller robot = loadMobbing(rig.registry);
   Script script;
-  robot.step(script.next(0.9));  // calls: "must mob" remembered
-  robot.step(script.next(0.9, {"ok"}));
+  robot.step(script.next(0.95));  // calls: "must mob" remembered
+  robot.step(script.next(0.95, {"ok"}));
   REQUIRE(robot.state() == "mob");
   REQUIRE_FALSE(robot.memory().sent.empty());
 

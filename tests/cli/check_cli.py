@@ -97,7 +97,7 @@ def check_list(opts):
 
 
 def check_decide(opts):
-    vehicle = os.path.join(opts.source, "configs", "vehicles", "mobbing.json")
+    vehicle = os.path.join(opts.source, "configs", "mobbing", "controller.json")
     script = os.path.join(opts.source, "configs", "percepts", "mobbing_demo.json")
     r = run([opts.vehicles, "decide", vehicle, "--percepts", script, "--json"])
     expect(r.returncode == 0, "decide failed: " + r.stderr)
@@ -126,7 +126,7 @@ def check_decide(opts):
 
 
 def check_decide_errors(opts):
-    vehicle = os.path.join(opts.source, "configs", "vehicles", "mobbing.json")
+    vehicle = os.path.join(opts.source, "configs", "mobbing", "controller.json")
     with tempfile.TemporaryDirectory() as d:
         script = os.path.join(d, "script.json")
         with open(script, "w") as out:

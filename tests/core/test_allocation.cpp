@@ -55,7 +55,7 @@ namespace {
 using testsupport::kEpuckYaws;
 
 const std::string kMobbingPath =
-    std::string(VEHICLES_SOURCE_DIR) + "/configs/vehicles/mobbing.json";
+    std::string(VEHICLES_SOURCE_DIR) + "/configs/mobbing/controller.json";
 
 // 8 light and 8 proximity sensors at the e-puck's yaws: light from the left at `light`, an
 // obstacle ahead-right, and the given inbox.

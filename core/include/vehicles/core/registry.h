@@ -137,6 +137,15 @@ class Registry {
   std::map<std::string, TypeInfo, std::less<>> types_;
 };
 
+// Validates a node object of a known type: unknown keys (besides "type" and "doc"), every
+// parameter's type and range; fills in defaults. What Registry::validate does once it has found
+// the type; also used by registries of other kinds (the experiment's scenario metrics).
+Params validateParams(const TypeInfo& type, const Json& node, const JsonPointer& where,
+                      const std::string& node_name);
+
+// The JSON Schema of one parameter (with its doc and default).
+Json paramSchema(const ParamSpec& spec);
+
 // Keys every node object may carry besides its parameters.
 inline constexpr std::string_view kTypeKey = "type";
 inline constexpr std::string_view kDocKey = "doc";

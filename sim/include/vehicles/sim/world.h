@@ -40,6 +40,9 @@ struct Box {
   friend bool operator==(const Box&, const Box&) = default;
 };
 
+// Horizontal distance from a point to a box's footprint (0 inside).
+double distanceToBox(double x_m, double y_m, const Box& box);
+
 // A point light (Webots PointLight semantics): irradiance at distance d is
 // (ambient + intensity * max(0, cos)) / (a0 + a1 d + a2 d^2).
 struct Light {

@@ -1,0 +1,100 @@
+// vehicles sweep / merge: factorial experiments.
+#include "vehicles/experiment/sweep.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+
+#include "commands.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/experiment/experiment.h"
+#include "vehicles/experiment/summary.h"
+
+namespace vehicles::cli {
+
+namespace {
+
+std::string defaultOut(const std::string& experiment_file) {
+  return (std::filesystem::path("results") / std::filesystem::path(experiment_file).stem())
+      .string();
+}
+
+void printOutcome(const experiment::Experiment& e, const experiment::SweepOutcome& s,
+                  const std::string& out_dir, std::ostream& out) {
+  out << experiment::summarize(e, s.rows).text;
+  out << "\nwritten to " << out_dir << " (runs.csv, runs.jsonl, events.jsonl, summary.txt, "
+      << "summary.json, timing.csv, manifest.json)\n";
+}
+
+}  // namespace
+
+int sweep(const Registry& registry, const SweepCommand& command, std::ostream& out,
+          std::ostream& err) {
+  try {
+    const experiment::Experiment e = experiment::loadExperiment(command.experiment, registry);
+    experiment::SweepOptions o;
+    o.out_dir = command.out_dir.empty() ? defaultOut(command.experiment) : command.out_dir;
+    o.jobs = command.jobs;
+    o.resume = command.resume;
+    o.progress = !command.quiet && ::isatty(STDERR_FILENO);
+    o.command_line = command.command_line;
+    if (!command.shard.empty()) {
+      std::size_t i = 0, n = 0;
+      char rest = 0;
+      if (std::sscanf(command.shard.c_str(), "%zu/%zu%c", &i, &n, &rest) != 2 || n == 0 || i >= n) {
+        err << "vehicles sweep: --shard expects i/n with 0 <= i < n (e.g. 0/4), not \""
+            << command.shard << "\"\n";
+        return 2;
+      }
+      o.shard_index = i;
+      o.shard_count = n;
+    }
+    const experiment::SweepOutcome s = experiment::runSweep(e, registry, o, err);
+    if (!command.quiet) {
+      char line[200];
+      std::snprintf(
+          line, sizeof line, "ran %zu of %zu runs in %.3f s (%.1f runs/s) on %d job%s%s\n", s.ran,
+          s.total, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.ran) / s.wall_s : 0.0, o.jobs,
+          o.jobs == 1 ? "" : "s",
+          s.recorded ? (", " + std::to_string(s.recorded) + " recorded before").c_str() : "");
+      out.flush();
+      err << line;
+    }
+    if (!s.complete) {
+      out << "shard " << o.shard_index << "/" << o.shard_count << ": " << s.total
+          << " runs recorded in " << o.out_dir << "; join the shards with: vehicles merge "
+          << command.experiment << " --out DIR SHARD_DIR...\n";
+      return 0;
+    }
+    printOutcome(e, s, o.out_dir, out);
+    return 0;
+  } catch (const ConfigError& ex) {
+    err << ex.what() << "\n";
+  } catch (const std::exception& ex) {
+    err << "vehicles sweep: " << ex.what() << "\n";
+  }
+  return 1;
+}
+
+int merge(const Registry& registry, const MergeCommand& command, std::ostream& out,
+          std::ostream& err) {
+  try {
+    const experiment::Experiment e = experiment::loadExperiment(command.experiment, registry);
+    const std::string out_dir =
+        command.out_dir.empty() ? defaultOut(command.experiment) : command.out_dir;
+    const experiment::SweepOutcome s =
+        experiment::mergeShards(e, command.shards, out_dir, command.command_line);
+    printOutcome(e, s, out_dir, out);
+    return 0;
+  } catch (const ConfigError& ex) {
+    err << ex.what() << "\n";
+  } catch (const std::exception& ex) {
+    err << "vehicles merge: " << ex.what() << "\n";
+  }
+  return 1;
+}
+
+}  // namespace vehicles::cli

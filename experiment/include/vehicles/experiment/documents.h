@@ -1,0 +1,23 @@
+// Every document kind the framework reads, experiments included: detection, validation and
+// the JSON Schema that `vehicles schema` prints.
+#pragma once
+
+#include <string>
+
+#include "vehicles/core/registry.h"
+#include "vehicles/experiment/metric.h"
+
+namespace vehicles::experiment {
+
+// An experiment is an object with "scenario" and "metrics".
+bool isExperiment(const Json& document);
+
+// Checks any document (experiments: every level and cell builds); returns a one-line
+// description. Throws ConfigError.
+std::string validateAnyFile(const std::string& path, const Registry& registry,
+                            const MetricRegistry& metrics = builtinMetrics());
+
+// sim::fullSchema with the experiment definition added.
+Json fullSchema(const Registry& registry, const MetricRegistry& metrics = builtinMetrics());
+
+}  // namespace vehicles::experiment

@@ -1,0 +1,67 @@
+// Sweeps: every run of an experiment on N threads, recorded durably as it completes, then the
+// output folder:
+//
+//   runs.csv, runs.jsonl  one row per run in run-id order (deterministic fields only)
+//   events.jsonl          every run's event log in run-id order, "run" in each line
+//   summary.txt/.json     the summary tables (see summary.h)
+//   timing.csv            wall seconds per run (not deterministic)
+//   manifest.json         config hash, version, command line, start/end, jobs, runs/s
+//   journal.jsonl         the durable record: a header naming the config hash, then one line
+//                         per finished run, appended (and flushed to the kernel) as each run
+//                         ends and synced to disk at least once a second
+//
+// An interrupted sweep loses at most the runs in flight (a torn last journal line is dropped);
+// `resume` skips the runs already journaled, and the final files are byte-identical to those
+// of an uninterrupted sweep with any number of jobs. A journal written for another config
+// (hash mismatch) is refused. Shards: shard i of n runs the ids with id % n == i and writes
+// only its journal; mergeShards joins the journals and writes what one machine would have.
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "vehicles/core/registry.h"
+#include "vehicles/experiment/experiment.h"
+
+namespace vehicles::experiment {
+
+struct SweepOptions {
+  std::string out_dir;
+  int jobs = 1;           // worker threads (0: the machine's cores)
+  bool resume = false;    // continue the journal in out_dir
+  bool progress = false;  // a progress line (done/total, runs/s, ETA) on the progress stream
+  std::size_t shard_index = 0, shard_count = 1;
+  std::string command_line;  // recorded in the manifest
+};
+
+struct SweepOutcome {
+  std::size_t total = 0;     // runs of this sweep (of this shard)
+  std::size_t recorded = 0;  // journaled before this session
+  std::size_t ran = 0;       // run in this session
+  double wall_s = 0.0;       // this session's wall time
+  bool complete = false;     // every run of the experiment recorded and the outputs written
+  std::vector<std::vector<Json>> rows;  // when complete: every run's values in run-id order
+};
+
+// Runs (the missing runs of) an experiment into options.out_dir. Throws std::runtime_error for
+// an output folder that holds another sweep (without resume, or with another config hash), and
+// rethrows the first error of a run after the runs in flight have been recorded.
+SweepOutcome runSweep(const Experiment& experiment, const Registry& registry,
+                      const SweepOptions& options, std::ostream& progress);
+
+// Joins the journals of shard folders into out_dir (which gets the full outputs). Every shard
+// must belong to this experiment (same hash); the union must cover every run.
+SweepOutcome mergeShards(const Experiment& experiment, const std::vector<std::string>& shard_dirs,
+                         const std::string& out_dir, const std::string& command_line);
+
+// Writes `content` to `path` through a temporary file and a rename, so that readers see the
+// old file or the new one, never a partial one. Throws std::runtime_error on failure.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
+// The text of a value in runs.csv: strings as they are, null as an empty field, numbers as
+// JSON writes them (shortest round-trip form).
+std::string csvValue(const Json& value);
+
+}  // namespace vehicles::experiment

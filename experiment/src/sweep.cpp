@@ -1,0 +1,460 @@
+#include "vehicles/experiment/sweep.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "vehicles/experiment/csv.h"
+#include "vehicles/experiment/summary.h"
+
+#ifndef VEHICLES_VERSION
+#define VEHICLES_VERSION "unknown"
+#endif
+
+namespace vehicles::experiment {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kJournal = "journal.jsonl";
+constexpr int kJournalFormat = 1;
+
+std::string systemError(const std::string& what, const std::string& path) {
+  std::string m = what;
+  m.append(" ").append(path).append(": ").append(std::strerror(errno));
+  return m;
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+Json journalHeader(const Experiment& e, const SweepOptions& o) {
+  return {{"vehicles_journal", kJournalFormat},
+          {"config_hash", e.config_hash},
+          {"runs", e.runCount()},
+          {"shard", {o.shard_index, o.shard_count}},
+          {"columns", runColumns(e)}};
+}
+
+// One journaled run.
+struct Entry {
+  std::vector<Json> values;
+  Json details;
+  std::string events;
+  double wall_s = 0.0;
+};
+
+Json entryToJson(const RunResult& r) {
+  return {{"run", r.id},
+          {"values", r.values},
+          {"details", r.details},
+          {"events", r.events},
+          {"wall_s", r.wall_s}};
+}
+
+struct Journal {
+  Json header;
+  std::map<std::size_t, Entry> entries;
+  std::size_t valid_bytes = 0;  // up to the end of the last complete line
+  std::size_t file_bytes = 0;
+};
+
+// Reads a journal; a torn last line (no line end) is left out of valid_bytes.
+Journal readJournal(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(systemError("cannot read", path));
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  Journal j;
+  j.file_bytes = text.size();
+  std::size_t pos = 0, line = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) break;  // torn: the run was in flight
+    ++line;
+    Json value;
+    try {
+      value = Json::parse(text.begin() + static_cast<std::ptrdiff_t>(pos),
+                          text.begin() + static_cast<std::ptrdiff_t>(end));
+    } catch (const Json::exception& ex) {
+      throw std::runtime_error(path + ":" + std::to_string(line) + ": a damaged journal line (" +
+                               ex.what() + "); the journal cannot be trusted");
+    }
+    if (line == 1) {
+      if (!value.is_object() || !value.contains("vehicles_journal")) {
+        throw std::runtime_error(path + ":1: not a vehicles sweep journal");
+      }
+      j.header = value;
+    } else {
+      try {
+        Entry e;
+        const std::size_t id = value.at("run").get<std::size_t>();
+        e.values = value.at("values").get<std::vector<Json>>();
+        e.details = value.at("details");
+        e.events = value.at("events").get<std::string>();
+        e.wall_s = value.at("wall_s").get<double>();
+        if (!j.entries.emplace(id, std::move(e)).second) {
+          throw std::runtime_error("run " + std::to_string(id) + " recorded twice");
+        }
+      } catch (const Json::exception& ex) {
+        throw std::runtime_error(path + ":" + std::to_string(line) +
+                                 ": a malformed journal entry (" + ex.what() + ")");
+      } catch (const std::runtime_error& ex) {
+        throw std::runtime_error(path + ":" + std::to_string(line) + ": " + ex.what());
+      }
+    }
+    pos = end + 1;
+  }
+  j.valid_bytes = pos;
+  if (j.header.is_null()) throw std::runtime_error(path + ": an empty journal");
+  return j;
+}
+
+void checkJournal(const Journal& j, const Experiment& e, const std::string& path) {
+  const std::string hash = j.header.value("config_hash", std::string());
+  if (hash != e.config_hash) {
+    throw std::runtime_error(path + " was written by another configuration (config hash " + hash +
+                             ", this experiment's is " + e.config_hash +
+                             "): its runs cannot be mixed with this experiment's; use another "
+                             "--out folder or remove that one");
+  }
+  const std::size_t columns = runColumns(e).size();
+  for (const auto& [id, entry] : j.entries) {
+    if (id >= e.runCount() || entry.values.size() != columns) {
+      throw std::runtime_error(path + ": run " + std::to_string(id) +
+                               " does not fit this experiment");
+    }
+  }
+}
+
+// Appends lines to the journal: write() per line (survives the process being killed),
+// fdatasync at most once a second and on close (survives a crash of the machine up to then).
+class JournalWriter {
+ public:
+  explicit JournalWriter(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(systemError("cannot open", path));
+    last_sync_ = std::chrono::steady_clock::now();
+  }
+  ~JournalWriter() {
+    if (fd_ >= 0) {
+      ::fdatasync(fd_);
+      ::close(fd_);
+    }
+  }
+  void append(const std::string& line) {
+    const char* p = line.data();
+    std::size_t left = line.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(systemError("cannot write", path_));
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_sync_ > std::chrono::seconds(1)) {
+      if (::fdatasync(fd_) != 0) throw std::runtime_error(systemError("cannot sync", path_));
+      last_sync_ = now;
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::chrono::steady_clock::time_point last_sync_;
+};
+
+std::string jsonlRow(const std::vector<std::string>& columns, const std::vector<Json>& values,
+                     const Json& details) {
+  std::string line = "{";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) line.push_back(',');
+    line.append(Json(columns[i]).dump()).push_back(':');
+    line.append(values[i].dump());
+  }
+  line.append(",\"details\":").append(details.dump()).append("}\n");
+  return line;
+}
+
+// Writes the output files from a complete set of entries.
+SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& entries,
+                      const std::string& out_dir, const Json& manifest) {
+  const std::vector<std::string> columns = runColumns(e);
+  std::string csv = csvRow(columns), jsonl, events, timing = "run,wall_s\n";
+  SweepOutcome outcome;
+  for (const auto& [id, entry] : entries) {
+    std::vector<std::string> fields;
+    for (const Json& v : entry.values) fields.push_back(csvValue(v));
+    csv.append(csvRow(fields));
+    jsonl.append(jsonlRow(columns, entry.values, entry.details));
+    events.append(entry.events);
+    timing.append(std::to_string(id)).append(",").append(Json(entry.wall_s).dump()).append("\n");
+    outcome.rows.push_back(entry.values);
+  }
+  const fs::path dir(out_dir);
+  writeFileAtomically((dir / "runs.csv").string(), csv);
+  writeFileAtomically((dir / "runs.jsonl").string(), jsonl);
+  writeFileAtomically((dir / "events.jsonl").string(), events);
+  writeFileAtomically((dir / "timing.csv").string(), timing);
+  const Summary summary = summarize(e, outcome.rows);
+  writeFileAtomically((dir / "summary.txt").string(), summary.text);
+  writeFileAtomically((dir / "summary.json").string(), summary.json.dump(2) + "\n");
+  writeFileAtomically((dir / "manifest.json").string(), manifest.dump(2) + "\n");
+  outcome.complete = true;
+  return outcome;
+}
+
+}  // namespace
+
+std::string csvValue(const Json& value) {
+  if (value.is_string()) return value.get<std::string>();
+  if (value.is_null()) return "";
+  return value.dump();
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(systemError("cannot write", tmp));
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string message = systemError("cannot write", tmp);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error(message);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fdatasync(fd) != 0 || ::close(fd) != 0) {
+    const std::string message = systemError("cannot write", tmp);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(message);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string message = systemError("cannot rename " + tmp + " to", path);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(message);
+  }
+}
+
+SweepOutcome runSweep(const Experiment& e, const Registry& registry, const SweepOptions& o,
+                      std::ostream& progress) {
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count) {
+    throw std::runtime_error("a shard i/n needs 0 <= i < n");
+  }
+  const auto session_start = std::chrono::steady_clock::now();
+  const std::string started = utcNow();
+  fs::create_directories(o.out_dir);
+  const std::string journal_path = (fs::path(o.out_dir) / kJournal).string();
+
+  std::map<std::size_t, Entry> entries;
+  if (fs::exists(journal_path)) {
+    if (!o.resume) {
+      throw std::runtime_error(o.out_dir + " already holds a sweep (" + journal_path +
+                               "); use --resume to continue it, or another --out folder");
+    }
+    Journal j = readJournal(journal_path);
+    checkJournal(j, e, journal_path);
+    const Json shard = j.header.value("shard", Json::array({0, 1}));
+    if (shard != Json::array({o.shard_index, o.shard_count})) {
+      throw std::runtime_error(journal_path + " belongs to shard " + shard[0].dump() + "/" +
+                               shard[1].dump() + ", not to shard " + std::to_string(o.shard_index) +
+                               "/" + std::to_string(o.shard_count));
+    }
+    if (j.valid_bytes < j.file_bytes) fs::resize_file(journal_path, j.valid_bytes);
+    entries = std::move(j.entries);
+  } else {
+    writeFileAtomically(journal_path, journalHeader(e, o).dump() + "\n");
+  }
+
+  std::vector<std::size_t> todo;
+  std::size_t total = 0;
+  for (std::size_t id = o.shard_index; id < e.runCount(); id += o.shard_count) {
+    ++total;
+    if (!entries.count(id)) todo.push_back(id);
+  }
+  SweepOutcome outcome;
+  outcome.total = total;
+  outcome.recorded = total - todo.size();
+
+  int jobs =
+      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::size_t done = 0;
+  {
+    JournalWriter journal(journal_path);
+    auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    auto report = [&](bool final) {
+      if (!o.progress) return;
+      const auto now = std::chrono::steady_clock::now();
+      if (!final && now - last_print < std::chrono::milliseconds(200)) return;
+      last_print = now;
+      const double elapsed = std::chrono::duration<double>(now - session_start).count();
+      const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+      const double eta = rate > 0 ? static_cast<double>(todo.size() - done) / rate : 0.0;
+      char line[160];
+      std::snprintf(line, sizeof line, "\r%zu/%zu runs  %.1f runs/s  ETA %.0f s   ",
+                    outcome.recorded + done, total, rate, eta);
+      progress << line;
+      if (final) progress << "\n";
+      progress.flush();
+    };
+    auto worker = [&] {
+      for (;;) {
+        if (failed) return;
+        const std::size_t k = next.fetch_add(1);
+        if (k >= todo.size()) return;
+        try {
+          RunResult r = executeRun(e, runSpec(e, todo[k]), registry);
+          std::string line = entryToJson(r).dump();
+          line.push_back('\n');
+          std::lock_guard<std::mutex> lock(mutex);
+          journal.append(line);
+          entries[r.id] =
+              Entry{std::move(r.values), std::move(r.details), std::move(r.events), r.wall_s};
+          ++done;
+          report(false);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!error) error = std::current_exception();
+          failed = true;
+          return;
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
+    worker();
+    for (auto& t : threads) t.join();
+    if (done > 0) report(true);
+  }
+  outcome.ran = done;
+  outcome.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();
+  if (error) std::rethrow_exception(error);
+
+  Json manifest = {
+      {"experiment", fs::absolute(e.file).lexically_normal().string()},
+      {"config_hash", e.config_hash},
+      {"version", VEHICLES_VERSION},
+      {"command", o.command_line},
+      {"started", started},
+      {"finished", utcNow()},
+      {"jobs", jobs},
+      {"shard", {o.shard_index, o.shard_count}},
+      {"runs", total},
+      {"runs_recorded_before", outcome.recorded},
+      {"runs_this_session", done},
+      {"wall_s", outcome.wall_s},
+      {"runs_per_s", outcome.wall_s > 0 ? static_cast<double>(done) / outcome.wall_s : 0.0}};
+  if (o.shard_count > 1) {
+    writeFileAtomically((fs::path(o.out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+    return outcome;
+  }
+  SweepOutcome final_outcome = finalize(e, entries, o.out_dir, manifest);
+  final_outcome.total = outcome.total;
+  final_outcome.recorded = outcome.recorded;
+  final_outcome.ran = outcome.ran;
+  final_outcome.wall_s = outcome.wall_s;
+  return final_outcome;
+}
+
+SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& shard_dirs,
+                         const std::string& out_dir, const std::string& command_line) {
+  const std::string started = utcNow();
+  std::map<std::size_t, Entry> entries;
+  for (const std::string& dir : shard_dirs) {
+    const std::string path = (fs::path(dir) / kJournal).string();
+    if (!fs::exists(path)) throw std::runtime_error(dir + " holds no sweep journal (" + path + ")");
+    Journal j = readJournal(path);
+    checkJournal(j, e, path);
+    for (auto& [id, entry] : j.entries) {
+      auto [it, inserted] = entries.emplace(id, entry);
+      if (!inserted && (it->second.values != entry.values || it->second.events != entry.events)) {
+        throw std::runtime_error(path + ": run " + std::to_string(id) +
+                                 " differs from the same run in another shard");
+      }
+    }
+  }
+  std::vector<std::size_t> missing;
+  for (std::size_t id = 0; id < e.runCount(); ++id) {
+    if (!entries.count(id)) missing.push_back(id);
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < missing.size() && i < 10; ++i) {
+      list.append(i ? ", " : "").append(std::to_string(missing[i]));
+    }
+    if (missing.size() > 10) list.append(", ...");
+    throw std::runtime_error("the shards lack " + std::to_string(missing.size()) + " of " +
+                             std::to_string(e.runCount()) + " runs (" + list +
+                             "); run the missing shards (or --resume them) first");
+  }
+  fs::create_directories(out_dir);
+  // The merged journal, so that the folder is a complete sweep (resume finds nothing to do).
+  SweepOptions whole;
+  std::string journal = journalHeader(e, whole).dump() + "\n";
+  for (const auto& [id, entry] : entries) {
+    journal
+        .append(Json{{"run", id},
+                     {"values", entry.values},
+                     {"details", entry.details},
+                     {"events", entry.events},
+                     {"wall_s", entry.wall_s}}
+                    .dump())
+        .push_back('\n');
+  }
+  writeFileAtomically((fs::path(out_dir) / kJournal).string(), journal);
+  double wall = 0.0;
+  for (const auto& [id, entry] : entries) wall += entry.wall_s;
+  const Json manifest = {{"experiment", fs::absolute(e.file).lexically_normal().string()},
+                         {"config_hash", e.config_hash},
+                         {"version", VEHICLES_VERSION},
+                         {"command", command_line},
+                         {"started", started},
+                         {"finished", utcNow()},
+                         {"merged_from", shard_dirs},
+                         {"runs", e.runCount()},
+                         {"run_wall_s_total", wall}};
+  SweepOutcome outcome = finalize(e, entries, out_dir, manifest);
+  outcome.total = e.runCount();
+  outcome.recorded = e.runCount();
+  return outcome;
+}
+
+}  // namespace vehicles::experiment
