@@ -12,6 +12,10 @@
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 
+#ifndef VEHICLES_VERSION
+#define VEHICLES_VERSION "unknown"
+#endif
+
 namespace vehicles::experiment {
 
 namespace fs = std::filesystem;
@@ -395,7 +399,9 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     if (document.contains("analysis")) e.analysis = document["analysis"];
     if (document.contains("plots")) e.plots = document["plots"];
 
-    Json hashed = {{"scenario", e.scenario},
+    // The version is part of the hash: a newer build may compute different runs.
+    Json hashed = {{"version", VEHICLES_VERSION},
+                   {"scenario", e.scenario},
                    {"duration_s", e.duration_s ? Json(*e.duration_s) : Json(nullptr)},
                    {"worlds", e.worlds},
                    {"seed", e.master_seed},

@@ -185,6 +185,109 @@ def check_readme_types(opts):
            "`vehicles list --markdown`")
 
 
+def small_experiment(opts, directory, worlds=2, duration=10):
+    path = os.path.join(directory, "small.json")
+    with open(path, "w") as out:
+        json.dump({"scenario": os.path.join(opts.source, "configs", "mobbing", "world.json"),
+                   "duration_s": duration, "worlds": {"count": worlds, "seed": 3},
+                   "factors": [{"name": "range", "pointer": "/robot/radio/range_m",
+                                "levels": [{"label": "inf", "value": -1}, 0.1]},
+                               {"name": "group_size", "pointer": "/generate/robots",
+                                "levels": [10, 3]}],
+                   "metrics": [{"type": "mobbing"}]}, out)
+    return path
+
+
+OUTPUTS = ["runs.csv", "runs.jsonl", "events.jsonl", "summary.txt", "summary.json"]
+
+
+def same_outputs(a, b):
+    for name in OUTPUTS:
+        with open(os.path.join(a, name), "rb") as x, open(os.path.join(b, name), "rb") as y:
+            expect(x.read() == y.read(), "%s differs between %s and %s" % (name, a, b))
+
+
+def check_sweep(opts):
+    with tempfile.TemporaryDirectory() as d:
+        exp = small_experiment(opts, d)
+        out = os.path.join(d, "out")
+        r = run([opts.vehicles, "sweep", exp, "--out", out, "--jobs", "2"])
+        expect(r.returncode == 0, "sweep failed: " + r.stderr)
+        expect("outcome: percent of runs" in r.stdout and "participation: mean (SD, n)" in r.stdout,
+               "no summary tables:\n" + r.stdout)
+        expect("ran 8 of 8 runs" in r.stderr, "no timing line: " + r.stderr)
+        expect("\r" not in r.stderr, "a progress line although stderr is not a terminal")
+        for name in OUTPUTS + ["timing.csv", "manifest.json", "journal.jsonl"]:
+            expect(os.path.exists(os.path.join(out, name)), "no " + name)
+        manifest = json.load(open(os.path.join(out, "manifest.json")))
+        expect(manifest["runs"] == 8 and manifest["jobs"] == 2 and "sweep" in manifest["command"],
+               str(manifest))
+        # Again without --resume: refused, exit 1, files untouched.
+        r = run([opts.vehicles, "sweep", exp, "--out", out, "--quiet"])
+        expect(r.returncode == 1 and "--resume" in r.stderr, "rerun: %d %s" % (r.returncode, r.stderr))
+        r = run([opts.vehicles, "sweep", exp, "--out", out, "--resume", "--quiet"])
+        expect(r.returncode == 0 and r.stderr == "", "resume of a finished sweep: " + r.stderr)
+        # Shards and merge.
+        for i in range(2):
+            r = run([opts.vehicles, "sweep", exp, "--out", os.path.join(d, "s%d" % i),
+                     "--shard", "%d/2" % i, "--quiet"])
+            expect(r.returncode == 0 and "vehicles merge" in r.stdout, r.stdout + r.stderr)
+        r = run([opts.vehicles, "merge", exp, "--out", os.path.join(d, "merged"),
+                 os.path.join(d, "s0"), os.path.join(d, "s1")])
+        expect(r.returncode == 0, "merge: " + r.stderr)
+        same_outputs(out, os.path.join(d, "merged"))
+        r = run([opts.vehicles, "sweep", exp, "--shard", "2/2"])
+        expect(r.returncode == 2 and "--shard" in r.stderr, "bad shard: " + r.stderr)
+        # A bad factor: exit 1 before any run, naming file and pointer.
+        doc = json.load(open(exp))
+        doc["factors"][1]["pointer"] = "/generate/robot"
+        bad = os.path.join(d, "bad.json")
+        json.dump(doc, open(bad, "w"))
+        r = run([opts.vehicles, "sweep", bad, "--out", os.path.join(d, "bad")])
+        expect(r.returncode == 1 and bad in r.stderr and "/factors/1/pointer" in r.stderr
+               and 'did you mean "robots"' in r.stderr, "bad factor: " + r.stderr)
+        expect(not os.path.exists(os.path.join(d, "bad")), "an output folder for a bad experiment")
+        r = run([opts.vehicles, "validate", exp])
+        expect(r.returncode == 0 and "experiment, 8 runs" in r.stdout, r.stdout + r.stderr)
+
+
+def check_sweep_killed(opts):
+    """A sweep killed with SIGKILL mid-way resumes to the same bytes as an uninterrupted one."""
+    import signal
+    import time
+    with tempfile.TemporaryDirectory() as d:
+        exp = small_experiment(opts, d, worlds=6, duration=30)
+        whole = os.path.join(d, "whole")
+        r = run([opts.vehicles, "sweep", exp, "--out", whole, "--jobs", "2", "--quiet"])
+        expect(r.returncode == 0, "sweep failed: " + r.stderr)
+        cut = os.path.join(d, "cut")
+        journal = os.path.join(cut, "journal.jsonl")
+        p = subprocess.Popen([opts.vehicles, "sweep", exp, "--out", cut, "--jobs", "2", "--quiet"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.time() + 120
+        lines = 0
+        while time.time() < deadline and p.poll() is None:
+            if os.path.exists(journal):
+                with open(journal, "rb") as j:
+                    lines = j.read().count(b"\n")
+                if lines >= 4:
+                    break
+            time.sleep(0.002)
+        if p.poll() is None:
+            p.send_signal(signal.SIGKILL)
+        p.wait()
+        expect(p.returncode == -signal.SIGKILL, "the sweep ended before it could be killed "
+               "(%d journal lines); make the experiment longer" % lines)
+        with open(journal, "rb") as j:
+            recorded = j.read().count(b"\n") - 1
+        expect(0 < recorded < 24, "%d runs recorded when killed" % recorded)
+        expect(not os.path.exists(os.path.join(cut, "runs.csv")), "runs.csv of an unfinished sweep")
+        r = run([opts.vehicles, "sweep", exp, "--out", cut, "--jobs", "1", "--resume"])
+        expect(r.returncode == 0, "resume failed: " + r.stderr)
+        expect("%d recorded before" % recorded in r.stderr, r.stderr)
+        same_outputs(whole, cut)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--vehicles", required=True)

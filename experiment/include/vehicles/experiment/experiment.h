@@ -62,9 +62,11 @@ struct Experiment {
   std::vector<Json> metrics;  // validated metric nodes
   std::vector<const MetricType*> metric_types;
   SummarySpec summary;
-  Json analysis;            // the "analysis" entry as written (null when absent)
-  Json plots;               // the "plots" entry as written (null when absent)
-  std::string config_hash;  // 16 hex digits over everything that affects the runs
+  Json analysis;  // the "analysis" entry as written (null when absent)
+  Json plots;     // the "plots" entry as written (null when absent)
+  // 16 hex digits over everything that affects the runs (the expanded scenario, factors,
+  // worlds, replicates, duration, metrics and the framework version)
+  std::string config_hash;
 
   std::size_t cells() const;  // product of the factors' level counts
   std::size_t runCount() const { return cells() * worlds * replicates; }

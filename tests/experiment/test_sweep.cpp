@@ -1,0 +1,357 @@
+// Sweeps end to end on small experiments built from the mobbing world: records field by field
+// (against a world run directly), byte-identical files for any --jobs, after an interruption
+// and resume, and from shards; clear errors before any run for bad factors and mixed configs;
+// and the mobbing mechanism with an infinite call range.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "vehicles/core/errors.h"
+#include "vehicles/experiment/csv.h"
+#include "vehicles/experiment/experiment.h"
+#include "vehicles/experiment/sweep.h"
+#include "vehicles/sim/builtins.h"
+#include "vehicles/sim/observers.h"
+#include "vehicles/sim/scenario.h"
+
+using namespace vehicles;
+using namespace vehicles::experiment;
+namespace fs = std::filesystem;
+using Catch::Contains;
+
+namespace {
+
+const std::string kSource = VEHICLES_SOURCE_DIR;
+const std::vector<std::string> kOutputs = {"runs.csv", "runs.jsonl", "events.jsonl", "summary.txt",
+                                           "summary.json"};
+
+const Registry& registry() {
+  static const Registry r = builtinRegistry();
+  return r;
+}
+
+// A fresh folder under the system's temporary directory, removed at the end of the test.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path = fs::temp_directory_path() / ("vehicles_test_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& leaf) const { return (path / leaf).string(); }
+};
+
+// 2 worlds x (range inf, 0.1) x (group 10, 3) of 10 s on the mobbing world.
+Json smallExperiment() {
+  return Json::parse(R"({
+    "scenario": ")" + kSource +
+                     R"(/configs/mobbing/world.json",
+    "duration_s": 10,
+    "worlds": {"count": 2, "seed": 7},
+    "factors": [
+      {"name": "range", "pointer": "/robot/radio/range_m",
+       "levels": [{"label": "inf", "value": -1}, 0.1]},
+      {"name": "group_size", "pointer": "/generate/robots", "levels": [10, 3]}],
+    "metrics": [{"type": "mobbing"}],
+    "summary": {"categorical": ["outcome"], "numeric": ["participation"]}})");
+}
+
+Experiment load(const Json& doc, const std::string& file) {
+  return experimentFromJson(doc, file, registry());
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+SweepOutcome sweep(const Experiment& e, const std::string& out, int jobs, bool resume = false) {
+  SweepOptions o;
+  o.out_dir = out;
+  o.jobs = jobs;
+  o.resume = resume;
+  std::ostringstream progress;
+  return runSweep(e, registry(), o, progress);
+}
+
+void checkSameOutputs(const std::string& a, const std::string& b) {
+  for (const std::string& f : kOutputs) {
+    INFO(f);
+    CHECK(read(a + "/" + f) == read(b + "/" + f));
+  }
+}
+
+ConfigError experimentError(const Json& doc) {
+  try {
+    load(doc, kSource + "/configs/mobbing/bad.json");
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  FAIL("no ConfigError");
+  throw std::logic_error("unreachable");
+}
+
+}  // namespace
+
+TEST_CASE("sweep: every record field, checked against the world run directly", "[sweep]") {
+  TempDir dir("records");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  REQUIRE(e.runCount() == 8);
+  const SweepOutcome s = sweep(e, dir / "out", 2);
+  CHECK(s.complete);
+  CHECK(s.ran == 8);
+
+  const CsvTable runs = readCsv(dir / "out/runs.csv");
+  CHECK(runs.header == runColumns(e));
+  CHECK(runs.header == std::vector<std::string>{"run", "world", "replicate", "world_seed", "seed",
+                                                "range", "group_size", "outcome", "participation",
+                                                "switched", "robots", "first_call_s",
+                                                "decision_time_mean_s", "decision_time_last_s",
+                                                "messages_sent", "messages_received", "steps"});
+  REQUIRE(runs.rows.size() == 8);
+  std::istringstream jsonl(read(dir / "out/runs.jsonl"));
+  std::istringstream events_text(read(dir / "out/events.jsonl"));
+  std::vector<Json> all_events;
+  for (std::string line; std::getline(events_text, line);) all_events.push_back(Json::parse(line));
+
+  const char* ranges[] = {"inf", "inf", "0.1", "0.1"};
+  const char* groups[] = {"10", "3", "10", "3"};
+  for (std::size_t id = 0; id < 8; ++id) {
+    INFO("run " << id);
+    const auto& row = runs.rows[id];
+    auto col = [&](const std::string& name) { return row[runs.column(name)]; };
+    std::string line;
+    REQUIRE(std::getline(jsonl, line));
+    const Json record = Json::parse(line);
+
+    CHECK(col("run") == std::to_string(id));
+    CHECK(col("world") == std::to_string(id / 4));
+    CHECK(col("replicate") == "0");
+    CHECK(col("range") == ranges[id % 4]);
+    CHECK(col("group_size") == groups[id % 4]);
+    CHECK(col("steps") == "313");  // 10 s / 0.032 s, rounded
+    // Seeds depend on the world only (one replicate): the four cells of a world share them.
+    CHECK(col("seed") == runs.rows[id - id % 4][runs.column("seed")]);
+    CHECK(col("world_seed") == runs.rows[id - id % 4][runs.column("world_seed")]);
+    CHECK(col("seed") != runs.rows[(id + 4) % 8][runs.column("seed")]);
+    CHECK(record["run"] == id);
+    CHECK(record["range"] == ranges[id % 4]);
+
+    // The same run, built and stepped here without the sweep machinery.
+    const RunSpec spec = runSpec(e, id);
+    CHECK(std::to_string(spec.seed) == col("seed"));
+    const sim::Scenario scenario = sim::scenarioFromJson(runScenario(e, spec), e.scenario_file);
+    CHECK(scenario.world.seed == spec.seed);
+    sim::World world = sim::buildWorld(scenario, registry());
+    REQUIRE(col("robots") == std::to_string(world.robotCount()));
+    std::ostringstream log;
+    sim::EventLogWriter writer(log);
+    world.addObserver(&writer);
+    for (int k = 0; k < 313; ++k) world.step();
+    std::vector<double> decided(world.robotCount(), -1.0);
+    long long sent = 0, received = 0;
+    std::double_t first_call = -1.0;
+    std::vector<Json> direct;
+    std::istringstream lines(log.str());
+    for (std::string l; std::getline(lines, l);) {
+      Json ev = Json::parse(l);
+      if (ev["kind"] == "state" && ev["to"] == "mob")
+        decided[ev["robot"].get<std::size_t>()] = ev["time_s"];
+      if (ev["kind"] == "sent") {
+        ++sent;
+        if (ev["payload"] == "must mob" && first_call < 0) first_call = ev["time_s"];
+      }
+      if (ev["kind"] == "received") ++received;
+      ev["run"] = id;
+      direct.push_back(ev);
+    }
+    int switched = 0;
+    for (double t : decided) switched += t >= 0;
+    CHECK(col("switched") == std::to_string(switched));
+    CHECK(col("messages_sent") == std::to_string(sent));
+    CHECK(col("messages_received") == std::to_string(received));
+    const int n = static_cast<int>(world.robotCount());
+    CHECK(col("outcome") == (switched == n ? "unanimous" : switched == 0 ? "failed" : "partial"));
+    CHECK(std::stod(col("participation")) == 100.0 * switched / n);
+    if (first_call < 0) {
+      CHECK(col("first_call_s").empty());
+    } else {
+      CHECK(std::stod(col("first_call_s")) == first_call);
+    }
+    const Json& times = record["details"]["mobbing"]["decision_time_s"];
+    REQUIRE(times.size() == decided.size());
+    for (std::size_t r = 0; r < decided.size(); ++r) {
+      if (decided[r] < 0) {
+        CHECK(times[r].is_null());
+      } else {
+        CHECK(times[r].get<double>() == decided[r]);
+      }
+    }
+    // events.jsonl holds exactly these events, in order, for this run.
+    std::vector<Json> logged;
+    for (const Json& ev : all_events) {
+      if (ev["run"] == id) logged.push_back(ev);
+    }
+    CHECK(logged == direct);
+  }
+  // The summary agrees with the records.
+  const Json summary = Json::parse(read(dir / "out/summary.json"));
+  int unanimous = 0;
+  for (const auto& row : runs.rows) unanimous += row[runs.column("outcome")] == "unanimous";
+  CHECK(summary["categorical"]["outcome"]["overall"]["n"] == 8);
+  CHECK(summary["categorical"]["outcome"]["overall"]["percent"]["unanimous"].get<double>() ==
+        100.0 * unanimous / 8);
+}
+
+TEST_CASE("sweep: --jobs 1 and --jobs 2 write byte-identical files", "[sweep]") {
+  TempDir dir("jobs");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  sweep(e, dir / "one", 1);
+  sweep(e, dir / "two", 2);
+  checkSameOutputs(dir / "one", dir / "two");
+}
+
+TEST_CASE("sweep: an interrupted sweep resumes to byte-identical files", "[sweep]") {
+  TempDir dir("resume");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  sweep(e, dir / "whole", 2);
+
+  // The journal as a sweep killed while writing its fifth entry leaves it: header, 3 complete
+  // entries (of runs finished out of order), half a line.
+  const std::string journal = read(dir / "whole/journal.jsonl");
+  std::vector<std::string> lines;
+  std::istringstream in(journal);
+  for (std::string l; std::getline(in, l);) lines.push_back(l + "\n");
+  REQUIRE(lines.size() == 9);
+  fs::create_directories(dir.path / "cut");
+  {
+    std::ofstream cut(dir / "cut/journal.jsonl", std::ios::binary);
+    cut << lines[0] << lines[6] << lines[2] << lines[4] << lines[5].substr(0, lines[5].size() / 2);
+  }
+  SECTION("resume runs only the missing runs") {
+    const SweepOutcome s = sweep(e, dir / "cut", 1, true);
+    CHECK(s.recorded == 3);
+    CHECK(s.ran == 5);
+    checkSameOutputs(dir / "whole", dir / "cut");
+    // The torn line is gone and every run is journaled once.
+    CHECK(readCsv(dir / "cut/runs.csv").rows.size() == 8);
+    // Resuming a finished sweep runs nothing and rewrites the same files.
+    const SweepOutcome again = sweep(e, dir / "cut", 2, true);
+    CHECK(again.ran == 0);
+    checkSameOutputs(dir / "whole", dir / "cut");
+  }
+  SECTION("without --resume the folder is refused, nothing is overwritten") {
+    CHECK_THROWS_WITH(sweep(e, dir / "cut", 1),
+                      Contains("already holds a sweep") && Contains("--resume"));
+  }
+  SECTION("a journal of another config is refused") {
+    Json other = smallExperiment();
+    other["duration_s"] = 11;
+    const Experiment changed = load(other, dir / "small.json");
+    CHECK(changed.config_hash != e.config_hash);
+    CHECK_THROWS_WITH(sweep(changed, dir / "cut", 1, true), Contains("another configuration") &&
+                                                                Contains(e.config_hash) &&
+                                                                Contains(changed.config_hash));
+  }
+}
+
+TEST_CASE("sweep: shards merged give what one machine writes", "[sweep]") {
+  TempDir dir("shards");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  sweep(e, dir / "whole", 1);
+  for (std::size_t i = 0; i < 3; ++i) {
+    SweepOptions o;
+    o.out_dir = dir / ("shard" + std::to_string(i));
+    o.shard_index = i;
+    o.shard_count = 3;
+    std::ostringstream progress;
+    const SweepOutcome s = runSweep(e, registry(), o, progress);
+    CHECK_FALSE(s.complete);
+    CHECK(s.total == (i < 2 ? 3u : 2u));
+  }
+  CHECK_THROWS_WITH(mergeShards(e, {dir / "shard0", dir / "shard2"}, dir / "merged", ""),
+                    Contains("lack 3 of 8 runs"));
+  mergeShards(e, {dir / "shard0", dir / "shard1", dir / "shard2"}, dir / "merged", "");
+  checkSameOutputs(dir / "whole", dir / "merged");
+}
+
+TEST_CASE("sweep: bad factors are errors before any run, naming the pointer", "[sweep]") {
+  Json doc = smallExperiment();
+  doc["factors"][0]["pointer"] = "/robot/radio/rnage_m";
+  ConfigError e = experimentError(doc);
+  CHECK(e.file() == kSource + "/configs/mobbing/bad.json");
+  CHECK(e.pointer() == "/factors/0/pointer");
+  CHECK_THAT(e.found(), Contains("nothing at \"/robot/radio/rnage_m\"") &&
+                            Contains("did you mean \"range_m\"?"));
+
+  doc = smallExperiment();
+  doc["factors"][1]["levels"][1] = "three";
+  e = experimentError(doc);
+  CHECK(e.pointer() == "/factors/1/levels/1");
+  CHECK_THAT(e.found(), Contains("/generate/robots"));
+
+  doc = smallExperiment();
+  doc["factors"][1]["pointer"] = "/seed";
+  CHECK(experimentError(doc).pointer() == "/factors/1/pointer");
+
+  doc = smallExperiment();
+  doc["factors"][1]["name"] = "outcome";
+  CHECK(experimentError(doc).pointer() == "/factors/1/name");
+
+  doc = smallExperiment();
+  doc["metrics"][0]["type"] = "mobing";
+  e = experimentError(doc);
+  CHECK(e.pointer() == "/metrics/0/type");
+  CHECK_THAT(e.found(), Contains("did you mean \"mobbing\"?"));
+
+  doc = smallExperiment();
+  doc["summary"]["numeric"] = {"outcome"};
+  CHECK(experimentError(doc).pointer() == "/summary/numeric/0");
+}
+
+TEST_CASE("sweep: with an infinite call range every robot that hears a call mobs", "[sweep]") {
+  TempDir dir("mechanism");
+  Json doc = smallExperiment();
+  doc["worlds"]["count"] = 5;
+  doc["factors"] = Json::parse(R"([{"name": "range", "pointer": "/robot/radio/range_m",
+                                    "levels": [{"label": "inf", "value": -1}]}])");
+  const Experiment e = load(doc, dir / "mechanism.json");
+  sweep(e, dir / "out", 2);
+  std::istringstream events(read(dir / "out/events.jsonl"));
+  // Per run and robot: the first tick it heard "must mob" and the tick it switched.
+  std::map<std::pair<int, int>, std::uint64_t> heard, switched;
+  std::set<int> called;
+  for (std::string line; std::getline(events, line);) {
+    const Json ev = Json::parse(line);
+    const auto key = std::make_pair(ev["run"].get<int>(), ev["robot"].get<int>());
+    const auto tick = ev["tick"].get<std::uint64_t>();
+    if (ev["kind"] == "received" && ev["payload"] == "must mob" && !heard.count(key))
+      heard[key] = tick;
+    if (ev["kind"] == "state" && ev["to"] == "mob") switched[key] = tick;
+    if (ev["kind"] == "sent" && ev["payload"] == "must mob") called.insert(key.first);
+  }
+  REQUIRE_FALSE(heard.empty());
+  for (const auto& [key, tick] : heard) {
+    INFO("run " << key.first << " robot " << key.second);
+    REQUIRE(switched.count(key));
+    CHECK(switched[key] <= tick);  // switched on hearing it (or had switched before)
+  }
+  const CsvTable runs = readCsv(dir / "out/runs.csv");
+  for (const auto& row : runs.rows) {
+    const int run = std::stoi(row[runs.column("run")]);
+    INFO("run " << run);
+    // Anyone called, so everyone heard: the whole group mobs.
+    CHECK(row[runs.column("outcome")] == (called.count(run) ? "unanimous" : "failed"));
+  }
+  CHECK(called.size() >= 3);
+}
