@@ -53,23 +53,26 @@ int sweep(const Registry& registry, const SweepCommand& command, std::ostream& o
       o.shard_count = n;
     }
     const experiment::SweepOutcome s = experiment::runSweep(e, registry, o, err);
-    if (!command.quiet) {
-      char line[200];
-      std::snprintf(
-          line, sizeof line, "ran %zu of %zu runs in %.3f s (%.1f runs/s) on %d job%s%s\n", s.ran,
-          s.total, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.ran) / s.wall_s : 0.0, o.jobs,
-          o.jobs == 1 ? "" : "s",
-          s.recorded ? (", " + std::to_string(s.recorded) + " recorded before").c_str() : "");
-      out.flush();
-      err << line;
-    }
     if (!s.complete) {
+      if (!command.quiet) {
+        err << "ran " << s.ran << " runs in " << s.wall_s << " s\n";
+      }
       out << "shard " << o.shard_index << "/" << o.shard_count << ": " << s.total
           << " runs recorded in " << o.out_dir << "; join the shards with: vehicles merge "
           << command.experiment << " --out DIR SHARD_DIR...\n";
       return 0;
     }
     printOutcome(e, s, o.out_dir, out);
+    if (!command.quiet) {
+      char line[200];
+      std::snprintf(
+          line, sizeof line, "ran %zu of %zu runs in %.3f s (%.1f runs/s) on %d job%s%s\n", s.ran,
+          s.total, s.wall_s, s.wall_s > 0 ? static_cast<double>(s.ran) / s.wall_s : 0.0, s.jobs,
+          s.jobs == 1 ? "" : "s",
+          s.recorded ? (", " + std::to_string(s.recorded) + " recorded before").c_str() : "");
+      out.flush();
+      err << line;
+    }
     return 0;
   } catch (const ConfigError& ex) {
     err << ex.what() << "\n";

@@ -364,6 +364,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     if (done > 0) report(true);
   }
   outcome.ran = done;
+  outcome.jobs = jobs;
   outcome.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();
   if (error) std::rethrow_exception(error);
@@ -391,6 +392,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   final_outcome.recorded = outcome.recorded;
   final_outcome.ran = outcome.ran;
   final_outcome.wall_s = outcome.wall_s;
+  final_outcome.jobs = outcome.jobs;
   return final_outcome;
 }
 

@@ -41,6 +41,7 @@ struct SweepOutcome {
   std::size_t recorded = 0;  // journaled before this session
   std::size_t ran = 0;       // run in this session
   double wall_s = 0.0;       // this session's wall time
+  int jobs = 1;              // worker threads used
   bool complete = false;     // every run of the experiment recorded and the outputs written
   std::vector<std::vector<Json>> rows;  // when complete: every run's values in run-id order
 };
