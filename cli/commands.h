@@ -40,8 +40,12 @@ struct SweepCommand {
   bool quiet = false;
   std::string shard;  // "i/n" or ""
   std::string command_line;
+  // vehicles compare: the experiment must compare (a "compare" block, or these set one up).
+  bool compare = false;
+  std::string compare_factor, compare_baseline;
 };
-// Runs an experiment's sweep, prints the summary tables (progress on err when it is a terminal).
+// Runs an experiment's sweep, prints the summary tables (progress on err when it is a terminal)
+// and, when the experiment compares, the comparison.
 int sweep(const Registry& registry, const SweepCommand& command, std::ostream& out,
           std::ostream& err);
 

@@ -93,6 +93,28 @@ int main(int argc, char** argv) {
   sweep->callback(
       [&] { code = vehicles::cli::sweep(registry, sweep_command, std::cout, std::cerr); });
 
+  vehicles::cli::SweepCommand compare_command;
+  compare_command.command_line = command_line;
+  compare_command.compare = true;
+  auto* compare = app.add_subcommand(
+      "compare", "run an experiment that compares a factor's levels (e.g. arbiters) side by side");
+  compare->add_option("EXPERIMENT", compare_command.experiment, "experiment JSON")
+      ->required()
+      ->check(CLI::ExistingFile);
+  compare->add_option("--factor", compare_command.compare_factor,
+                      "the compared factor (default: the experiment's \"compare\" block)");
+  compare->add_option("--baseline", compare_command.compare_baseline,
+                      "the level the others are compared with (default: its first level)");
+  compare->add_option("--out", compare_command.out_dir,
+                      "output folder (default results/<experiment name>)");
+  compare->add_option("--jobs,-j", compare_command.jobs, "worker threads (0: all cores; default 1)")
+      ->check(CLI::NonNegativeNumber);
+  compare->add_flag("--resume", compare_command.resume,
+                    "continue the sweep recorded in the output folder");
+  compare->add_flag("--quiet,-q", compare_command.quiet, "no progress or timing lines");
+  compare->callback(
+      [&] { code = vehicles::cli::sweep(registry, compare_command, std::cout, std::cerr); });
+
   vehicles::cli::MergeCommand merge_command;
   merge_command.command_line = command_line;
   auto* merge = app.add_subcommand("merge", "join the output folders of sweep shards");

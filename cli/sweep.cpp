@@ -9,7 +9,9 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/experiment/summary.h"
 
@@ -25,8 +27,10 @@ std::string defaultOut(const std::string& experiment_file) {
 void printOutcome(const experiment::Experiment& e, const experiment::SweepOutcome& s,
                   const std::string& out_dir, std::ostream& out) {
   out << experiment::summarize(e, s.rows).text;
+  if (e.compare) out << experiment::compareRuns(e, *e.compare, s.rows).text;
   out << "\nwritten to " << out_dir << " (runs.csv, runs.jsonl, events.jsonl, summary.txt, "
-      << "summary.json, timing.csv, manifest.json)\n";
+      << "summary.json, " << (e.compare ? "compare.txt, compare.json, compare.svg, " : "")
+      << "timing.csv, manifest.json)\n";
 }
 
 }  // namespace
@@ -34,7 +38,24 @@ void printOutcome(const experiment::Experiment& e, const experiment::SweepOutcom
 int sweep(const Registry& registry, const SweepCommand& command, std::ostream& out,
           std::ostream& err) {
   try {
-    const experiment::Experiment e = experiment::loadExperiment(command.experiment, registry);
+    Json document = loadJsonFile(command.experiment);
+    if (command.compare) {
+      if (!document.is_object()) {
+        err << command.experiment << ": an experiment object is expected\n";
+        return 1;
+      }
+      if (!command.compare_factor.empty()) document["compare"]["factor"] = command.compare_factor;
+      if (!command.compare_baseline.empty()) {
+        document["compare"]["baseline"] = command.compare_baseline;
+      }
+      if (!document.contains("compare")) {
+        err << "vehicles compare: " << command.experiment
+            << " has no \"compare\" block; add one or give --factor (and --baseline)\n";
+        return 2;
+      }
+    }
+    const experiment::Experiment e =
+        experiment::experimentFromJson(document, command.experiment, registry);
     experiment::SweepOptions o;
     o.out_dir = command.out_dir.empty() ? defaultOut(command.experiment) : command.out_dir;
     o.jobs = command.jobs;
@@ -77,7 +98,7 @@ int sweep(const Registry& registry, const SweepCommand& command, std::ostream& o
   } catch (const ConfigError& ex) {
     err << ex.what() << "\n";
   } catch (const std::exception& ex) {
-    err << "vehicles sweep: " << ex.what() << "\n";
+    err << (command.compare ? "vehicles compare: " : "vehicles sweep: ") << ex.what() << "\n";
   }
   return 1;
 }

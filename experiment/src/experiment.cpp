@@ -1,5 +1,6 @@
 #include "vehicles/experiment/experiment.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -146,6 +147,15 @@ Json expandScenario(const Json& scenario, const std::string& file) {
   return doc;
 }
 
+const MeasureSpec* Experiment::measure(const std::string& name) const {
+  for (const auto& specs : metric_measures) {
+    for (const MeasureSpec& s : specs) {
+      if (s.name == name) return &s;
+    }
+  }
+  return nullptr;
+}
+
 std::size_t Experiment::cells() const {
   std::size_t n = 1;
   for (const Factor& f : factors) n *= f.levels.size();
@@ -155,8 +165,8 @@ std::size_t Experiment::cells() const {
 std::vector<std::string> runColumns(const Experiment& e) {
   std::vector<std::string> columns = {"run", "world", "replicate", "world_seed", "seed"};
   for (const Factor& f : e.factors) columns.push_back(f.name);
-  for (const MetricType* m : e.metric_types) {
-    for (const MeasureSpec& s : m->measures) columns.push_back(s.name);
+  for (const auto& specs : e.metric_measures) {
+    for (const MeasureSpec& s : specs) columns.push_back(s.name);
   }
   columns.push_back("steps");
   return columns;
@@ -202,10 +212,11 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
   try {
     const JsonPointer root;
     requireObject(document, root, "an experiment object");
-    rejectUnknownKeys(document, root,
-                      {"$schema", "description", "doc", "scenario", "duration_s", "worlds",
-                       "replicates", "factors", "metrics", "summary", "analysis", "plots"},
-                      "an experiment");
+    rejectUnknownKeys(
+        document, root,
+        {"$schema", "description", "doc", "scenario", "duration_s", "worlds", "replicates",
+         "factors", "metrics", "summary", "analysis", "plots", "compare"},
+        "an experiment");
     if (!document.contains("scenario")) {
       throw ConfigError("", "/scenario", "the base scenario's file name", "no such key");
     }
@@ -224,38 +235,53 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     }
     e.replicates = static_cast<int>(readInteger(document, root, "replicates", 1, 1, 1000000));
 
-    // Metrics and their measure names.
+    // The base scenario must work as it is.
+    const Json base = loadJsonFile(e.scenario_file);
+    sim::buildWorld(sim::scenarioFromJson(base, e.scenario_file), registry);
+    e.scenario = expandScenario(base, e.scenario_file);
+
+    // Metrics and their measure names; "motion" (generic measures) is always there.
     std::set<std::string> columns = {"run", "world", "replicate", "world_seed", "seed", "steps"};
     std::set<std::string> measures;
     if (!document.contains("metrics")) {
       throw ConfigError("", "/metrics", "a list of metrics, e.g. [{\"type\": \"mobbing\"}]",
                         "no such key");
     }
-    const Json& ms = document["metrics"];
+    Json ms = document["metrics"];
     if (!ms.is_array() || ms.empty()) {
       throw ConfigError("", "/metrics", "a non-empty list of metrics", describe(ms));
     }
+    bool has_motion = false;
+    for (const Json& m : ms)
+      has_motion = has_motion || (m.is_object() && m.value("type", Json()) == "motion");
+    if (!has_motion) ms.push_back({{"type", "motion"}});
+    // A comparison reports how the arbiters decided.
+    bool has_arbitration = false;
+    for (const Json& m : ms) {
+      has_arbitration =
+          has_arbitration || (m.is_object() && m.value("type", Json()) == "arbitration");
+    }
+    if (document.contains("compare") && !has_arbitration) ms.push_back({{"type", "arbitration"}});
     for (std::size_t i = 0; i < ms.size(); ++i) {
       const JsonPointer at = JsonPointer("/metrics") / i;
-      const Params p = metrics.validate(ms[i], at);
-      const MetricType* type = metrics.find(p.nodeName());
-      for (const MeasureSpec& m : type->measures) {
+      Json node = ms[i];
+      metrics.validate(node, at);  // type and parameters as written
+      const MetricType* type = metrics.find(node["type"].get<std::string>());
+      if (type->prepare) type->prepare(node, e.scenario, registry);
+      const Params p = metrics.validate(node, at);
+      std::vector<MeasureSpec> specs = type->measuresFor(p);
+      for (const MeasureSpec& m : specs) {
         if (!measures.insert(m.name).second) {
           throw ConfigError("", at.to_string(), "metrics whose measure names differ",
                             "a second measure \"" + m.name + "\"");
         }
         columns.insert(m.name);
       }
-      Json node = ms[i];
       node.erase("doc");
       e.metrics.push_back(node);
       e.metric_types.push_back(type);
+      e.metric_measures.push_back(std::move(specs));
     }
-
-    // The base scenario must work as it is.
-    const Json base = loadJsonFile(e.scenario_file);
-    sim::buildWorld(sim::scenarioFromJson(base, e.scenario_file), registry);
-    e.scenario = expandScenario(base, e.scenario_file);
 
     // Factors.
     if (document.contains("factors")) {
@@ -373,8 +399,8 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
         for (std::size_t i = 0; i < names.size(); ++i) {
           const MeasureSpec* spec = nullptr;
           std::vector<std::string> known;
-          for (const MetricType* m : e.metric_types) {
-            for (const MeasureSpec& ms2 : m->measures) {
+          for (const auto& specs : e.metric_measures) {
+            for (const MeasureSpec& ms2 : specs) {
               if (categorical == !ms2.categories.empty()) known.push_back(ms2.name);
               if (ms2.name == names[i]) spec = &ms2;
             }
@@ -390,11 +416,59 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       check(e.summary.categorical, "categorical", true);
       check(e.summary.numeric, "numeric", false);
     } else {
-      for (const MetricType* m : e.metric_types) {
-        for (const MeasureSpec& s : m->measures) {
+      for (const auto& specs : e.metric_measures) {
+        for (const MeasureSpec& s : specs) {
           (s.categories.empty() ? e.summary.numeric : e.summary.categorical).push_back(s.name);
         }
       }
+    }
+    if (document.contains("compare")) {
+      const Json& c = document["compare"];
+      const JsonPointer at("/compare");
+      requireObject(c, at, "{\"factor\", \"baseline\", \"measures\"}");
+      rejectUnknownKeys(c, at, {"factor", "baseline", "measures", "doc"}, "a comparison");
+      CompareSpec spec;
+      std::vector<std::string> names;
+      for (const Factor& f : e.factors) names.push_back(f.name);
+      if (!c.contains("factor")) {
+        throw ConfigError("", (at / "factor").to_string(),
+                          "the compared factor, one of: " + joinNames(names), "no such key");
+      }
+      spec.factor = readString(c["factor"], at / "factor", "a factor name");
+      const Factor* factor = nullptr;
+      for (const Factor& f : e.factors) {
+        if (f.name == spec.factor) factor = &f;
+      }
+      if (!factor) {
+        throw ConfigError("", (at / "factor").to_string(),
+                          "one of the factors: " + joinNames(names), "\"" + spec.factor + "\"");
+      }
+      std::vector<std::string> labels;
+      for (const Level& l : factor->levels) labels.push_back(l.label);
+      spec.baseline = c.contains("baseline")
+                          ? readString(c["baseline"], at / "baseline", "a level label")
+                          : labels.front();
+      if (std::find(labels.begin(), labels.end(), spec.baseline) == labels.end()) {
+        throw ConfigError("", (at / "baseline").to_string(),
+                          "one of the levels of " + spec.factor + ": " + joinNames(labels),
+                          "\"" + spec.baseline + "\"");
+      }
+      spec.measures = stringList(c, at, "measures");
+      if (!c.contains("measures")) {
+        for (const auto& specs : e.metric_measures) {
+          for (const MeasureSpec& m : specs) {
+            if (m.categories.empty()) spec.measures.push_back(m.name);
+          }
+        }
+      }
+      for (std::size_t i = 0; i < spec.measures.size(); ++i) {
+        const MeasureSpec* m = e.measure(spec.measures[i]);
+        if (!m || !m->categories.empty()) {
+          throw ConfigError("", (at / "measures" / i).to_string(),
+                            "a numeric measure of the metrics", "\"" + spec.measures[i] + "\"");
+        }
+      }
+      e.compare = spec;
     }
     if (document.contains("analysis")) e.analysis = document["analysis"];
     if (document.contains("plots")) e.plots = document["plots"];
@@ -525,40 +599,46 @@ Json experimentSchema(const MetricRegistry& metrics) {
                            {"set", {{"type", "object"}}},
                            {"doc", doc}}}},
                         {{"not", {{"type", "object"}, {"required", {"label"}}}}}}}};
-  return {{"type", "object"},
-          {"description", "an experiment: a base scenario, factors, worlds, metrics"},
-          {"required", {"scenario", "metrics"}},
+  return {
+      {"type", "object"},
+      {"description", "an experiment: a base scenario, factors, worlds, metrics"},
+      {"required", {"scenario", "metrics"}},
+      {"additionalProperties", false},
+      {"properties",
+       {{"$schema", doc},
+        {"description", doc},
+        {"doc", doc},
+        {"scenario", doc},
+        {"duration_s", {{"type", "number"}, {"minimum", 0}}},
+        {"worlds",
+         {{"type", "object"},
           {"additionalProperties", false},
           {"properties",
-           {{"$schema", doc},
-            {"description", doc},
-            {"doc", doc},
-            {"scenario", doc},
-            {"duration_s", {{"type", "number"}, {"minimum", 0}}},
-            {"worlds",
-             {{"type", "object"},
-              {"additionalProperties", false},
-              {"properties",
-               {{"count", count}, {"seed", {{"type", "integer"}, {"minimum", 0}}}, {"doc", doc}}}}},
-            {"replicates", count},
-            {"factors",
-             {{"type", "array"},
-              {"items",
-               {{"type", "object"},
-                {"required", {"name", "levels"}},
-                {"additionalProperties", false},
-                {"properties",
-                 {{"name", doc},
-                  {"pointer", doc},
-                  {"levels", {{"type", "array"}, {"minItems", 1}, {"items", level}}},
-                  {"doc", doc}}}}}}},
-            {"metrics", {{"type", "array"}, {"minItems", 1}, {"items", metrics.schema()}}},
-            {"summary",
-             {{"type", "object"},
-              {"additionalProperties", false},
-              {"properties", {{"categorical", names}, {"numeric", names}, {"doc", doc}}}}},
-            {"analysis", Json::object()},
-            {"plots", Json::object()}}}};
+           {{"count", count}, {"seed", {{"type", "integer"}, {"minimum", 0}}}, {"doc", doc}}}}},
+        {"replicates", count},
+        {"factors",
+         {{"type", "array"},
+          {"items",
+           {{"type", "object"},
+            {"required", {"name", "levels"}},
+            {"additionalProperties", false},
+            {"properties",
+             {{"name", doc},
+              {"pointer", doc},
+              {"levels", {{"type", "array"}, {"minItems", 1}, {"items", level}}},
+              {"doc", doc}}}}}}},
+        {"metrics", {{"type", "array"}, {"minItems", 1}, {"items", metrics.schema()}}},
+        {"summary",
+         {{"type", "object"},
+          {"additionalProperties", false},
+          {"properties", {{"categorical", names}, {"numeric", names}, {"doc", doc}}}}},
+        {"compare",
+         {{"type", "object"},
+          {"required", {"factor"}},
+          {"additionalProperties", false},
+          {"properties", {{"factor", doc}, {"baseline", doc}, {"measures", names}, {"doc", doc}}}}},
+        {"analysis", Json::object()},
+        {"plots", Json::object()}}}};
 }
 
 }  // namespace vehicles::experiment

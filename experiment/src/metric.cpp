@@ -214,6 +214,120 @@ class MotionMetric : public Metric {
   long long collisions_ = 0;
 };
 
+// --- arbitration -----------------------------------------------------------------------------
+
+// How the arbiters decided: per behaviour the share of robot-ticks it won (the largest share of
+// the command) and the share it contributed to (share > 0); winner switches per minute
+// (dithering, changes to and from "nothing active" included); the share of idle robot-ticks.
+class ArbitrationMetric : public Metric {
+ public:
+  explicit ArbitrationMetric(const Params& p)
+      : names_(p.json("behaviors").get<std::vector<std::string>>()) {}
+
+  void begin(const sim::World& world) override {
+    const std::size_t n = world.robotCount();
+    won_.assign(n, std::vector<long long>(names_.size(), 0));
+    active_.assign(n, std::vector<long long>(names_.size(), 0));
+    idle_.assign(n, 0);
+    switches_.assign(n, 0);
+    last_.assign(n, std::string());
+    ticks_ = 0;
+  }
+
+  void onStep(const sim::World& world) override {
+    for (std::size_t i = 0; i < won_.size(); ++i) {
+      const Decision& d = world.robot(static_cast<int>(i)).decision;
+      if (d.winner.empty()) ++idle_[i];
+      for (std::size_t b = 0; b < names_.size(); ++b) {
+        if (d.winner == names_[b]) ++won_[i][b];
+      }
+      for (const Contribution& c : d.contributions) {
+        if (c.weight <= 0) continue;
+        for (std::size_t b = 0; b < names_.size(); ++b) {
+          if (c.behavior == names_[b]) ++active_[i][b];
+        }
+      }
+      if (ticks_ > 0 && d.winner != last_[i]) ++switches_[i];
+      last_[i] = d.winner;
+    }
+    ++ticks_;
+  }
+
+  MeasureValues finish(const sim::World& world) const override {
+    const std::size_t n = won_.size();
+    const double robot_ticks = static_cast<double>(n) * static_cast<double>(ticks_);
+    const double minutes = static_cast<double>(ticks_) * world.def().dt_s / 60.0;
+    MeasureValues v;
+    Json won = Json::object(), active = Json::object();
+    for (std::size_t b = 0; b < names_.size(); ++b) {
+      long long w = 0, a = 0;
+      std::vector<long long> per_won, per_active;
+      for (std::size_t i = 0; i < n; ++i) {
+        w += won_[i][b];
+        a += active_[i][b];
+        per_won.push_back(won_[i][b]);
+        per_active.push_back(active_[i][b]);
+      }
+      v.scalars.push_back(orNull(robot_ticks > 0 ? static_cast<double>(w) / robot_ticks : kNaN));
+      v.scalars.push_back(orNull(robot_ticks > 0 ? static_cast<double>(a) / robot_ticks : kNaN));
+      won[names_[b]] = per_won;
+      active[names_[b]] = per_active;
+    }
+    long long switches = 0, idle = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      switches += switches_[i];
+      idle += idle_[i];
+    }
+    v.scalars.push_back(
+        orNull(n && minutes > 0 ? static_cast<double>(switches) / static_cast<double>(n) / minutes
+                                : kNaN));
+    v.scalars.push_back(orNull(robot_ticks > 0 ? static_cast<double>(idle) / robot_ticks : kNaN));
+    v.details = {{"ticks_won", won},
+                 {"ticks_contributed", active},
+                 {"switches", switches_},
+                 {"idle_ticks", idle_}};
+    return v;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<long long>> won_, active_;
+  std::vector<long long> idle_, switches_;
+  std::vector<std::string> last_;
+  std::uint64_t ticks_ = 0;
+};
+
+std::vector<MeasureSpec> arbitrationMeasures(const Params& p) {
+  std::vector<MeasureSpec> out;
+  for (const std::string& b : p.json("behaviors").get<std::vector<std::string>>()) {
+    out.push_back(
+        {"won_" + b, "share of robot-ticks " + b + " won (largest share of the command)"});
+    out.push_back({"active_" + b, "share of robot-ticks " + b + " contributed to the command"});
+  }
+  out.push_back({"switches_per_min", "changes of winner per robot and minute (dithering)"});
+  out.push_back({"idle_share", "share of robot-ticks with no active behaviour"});
+  return out;
+}
+
+// The named behaviours of the scenario's vehicle, when the node lists none.
+void arbitrationPrepare(Json& node, const Json& scenario, const Registry& registry) {
+  if (node.contains("behaviors")) return;
+  Json names = Json::array();
+  if (scenario.is_object() && scenario.contains("vehicle") && scenario["vehicle"].is_object()) {
+    const Json& v = scenario["vehicle"];
+    const Json& c = v.contains("controller") ? v["controller"] : v;
+    if (c.is_object() && c.contains("behaviors") && c["behaviors"].is_object()) {
+      for (const auto& [name, behaviour] : c["behaviors"].items()) {
+        if (!behaviour.is_object() || !behaviour.contains("type") || !behaviour["type"].is_string())
+          continue;
+        const TypeInfo* type = registry.find(behaviour["type"].get<std::string>());
+        if (type && type->kind == NodeKind::Behavior) names.push_back(name);
+      }
+    }
+  }
+  node["behaviors"] = names;
+}
+
 }  // namespace
 
 void MetricRegistry::add(MetricType type) {
@@ -265,6 +379,8 @@ Json MetricRegistry::schema() const {
   return {{"anyOf", variants}};
 }
 
+void registerArbitrationMetric(MetricRegistry& registry);
+
 void registerMetrics(MetricRegistry& registry) {
   {
     MetricType t;
@@ -310,6 +426,22 @@ void registerMetrics(MetricRegistry& registry) {
     t.make = [](const Params& p) { return std::make_unique<MotionMetric>(p); };
     registry.add(std::move(t));
   }
+  registerArbitrationMetric(registry);
+}
+
+void registerArbitrationMetric(MetricRegistry& registry) {
+  MetricType t;
+  t.info.name = "arbitration";
+  t.info.doc =
+      "per behaviour the share of robot-ticks it won and contributed to; winner switches per "
+      "minute (dithering); the share of idle robot-ticks";
+  t.info.params = {param::json(
+      "behaviors", Json::array(), {{"type", "array"}, {"items", {{"type", "string"}}}},
+      "behaviour names to report (default: the named behaviours of the scenario's vehicle)")};
+  t.measures_for = arbitrationMeasures;
+  t.prepare = arbitrationPrepare;
+  t.make = [](const Params& p) { return std::make_unique<ArbitrationMetric>(p); };
+  registry.add(std::move(t));
 }
 
 const MetricRegistry& builtinMetrics() {

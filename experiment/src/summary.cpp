@@ -143,12 +143,9 @@ class Tabulator {
 };
 
 const MeasureSpec& measureSpec(const Experiment& e, const std::string& name) {
-  for (const MetricType* m : e.metric_types) {
-    for (const MeasureSpec& s : m->measures) {
-      if (s.name == name) return s;
-    }
-  }
-  throw std::logic_error("no measure " + name);
+  const MeasureSpec* spec = e.measure(name);
+  if (!spec) throw std::logic_error("no measure " + name);
+  return *spec;
 }
 
 }  // namespace

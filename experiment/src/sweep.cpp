@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/summary.h"
 
@@ -225,6 +226,12 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
   const Summary summary = summarize(e, outcome.rows);
   writeFileAtomically((dir / "summary.txt").string(), summary.text);
   writeFileAtomically((dir / "summary.json").string(), summary.json.dump(2) + "\n");
+  if (e.compare) {
+    const CompareReport report = compareRuns(e, *e.compare, outcome.rows);
+    writeFileAtomically((dir / "compare.txt").string(), report.text);
+    writeFileAtomically((dir / "compare.json").string(), report.json.dump(2) + "\n");
+    writeFileAtomically((dir / "compare.svg").string(), report.svg);
+  }
   writeFileAtomically((dir / "manifest.json").string(), manifest.dump(2) + "\n");
   outcome.complete = true;
   return outcome;

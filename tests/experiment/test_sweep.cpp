@@ -113,11 +113,30 @@ TEST_CASE("sweep: every record field, checked against the world run directly", "
 
   const CsvTable runs = readCsv(dir / "out/runs.csv");
   CHECK(runs.header == runColumns(e));
-  CHECK(runs.header == std::vector<std::string>{"run", "world", "replicate", "world_seed", "seed",
-                                                "range", "group_size", "outcome", "participation",
-                                                "switched", "robots", "first_call_s",
-                                                "decision_time_mean_s", "decision_time_last_s",
-                                                "messages_sent", "messages_received", "steps"});
+  CHECK(runs.header == std::vector<std::string>{"run",
+                                                "world",
+                                                "replicate",
+                                                "world_seed",
+                                                "seed",
+                                                "range",
+                                                "group_size",
+                                                "outcome",
+                                                "participation",
+                                                "switched",
+                                                "robots",
+                                                "first_call_s",
+                                                "decision_time_mean_s",
+                                                "decision_time_last_s",
+                                                "messages_sent",
+                                                "messages_received",
+                                                "distance_m",
+                                                "mean_speed_m_s",
+                                                "near_obstacle_s",
+                                                "collisions",
+                                                "min_light_distance_m",
+                                                "light_reached",
+                                                "time_to_light_s",
+                                                "steps"});
   REQUIRE(runs.rows.size() == 8);
   std::istringstream jsonl(read(dir / "out/runs.jsonl"));
   std::istringstream events_text(read(dir / "out/events.jsonl"));
@@ -157,7 +176,33 @@ TEST_CASE("sweep: every record field, checked against the world run directly", "
     std::ostringstream log;
     sim::EventLogWriter writer(log);
     world.addObserver(&writer);
-    for (int k = 0; k < 313; ++k) world.step();
+    // Path lengths and the closest approach to the light, from the poses after every step.
+    std::vector<double> path(world.robotCount(), 0.0);
+    const sim::Light light = scenario.world.lights.at(0);
+    double closest = 1e9;
+    auto approach = [&] {
+      for (std::size_t r = 0; r < world.robotCount(); ++r) {
+        const sim::Pose& p = world.robot(static_cast<int>(r)).pose;
+        closest = std::min(closest, std::hypot(p.x_m - light.x_m, p.y_m - light.y_m));
+      }
+    };
+    approach();
+    for (int k = 0; k < 313; ++k) {
+      std::vector<sim::Pose> before;
+      for (std::size_t r = 0; r < world.robotCount(); ++r)
+        before.push_back(world.robot(static_cast<int>(r)).pose);
+      world.step();
+      for (std::size_t r = 0; r < world.robotCount(); ++r) {
+        const sim::Pose& p = world.robot(static_cast<int>(r)).pose;
+        path[r] += std::hypot(p.x_m - before[r].x_m, p.y_m - before[r].y_m);
+      }
+      approach();
+    }
+    double mean_path = 0.0;
+    for (double d : path) mean_path += d / static_cast<double>(path.size());
+    CHECK_THAT(std::stod(col("distance_m")), Catch::Matchers::WithinRel(mean_path, 1e-12));
+    CHECK(std::stod(col("min_light_distance_m")) == closest);
+    CHECK(std::stod(col("mean_speed_m_s")) == Approx(mean_path / 10.016).epsilon(1e-12));
     std::vector<double> decided(world.robotCount(), -1.0);
     long long sent = 0, received = 0;
     std::double_t first_call = -1.0;

@@ -8,8 +8,9 @@
 //      {"name": "range", "pointer": "/robot/radio/range_m",
 //       "levels": [{"label": "inf", "value": -1}, 0.5, 0.1]},
 //      {"name": "group_size", "pointer": "/generate/robots", "levels": [10, 3]}],
-//    "metrics": [{"type": "mobbing"}],
-//    "summary": {"categorical": ["outcome"], "numeric": ["participation"]}}
+//    "metrics": [{"type": "mobbing"}],   ("motion" is always added when not listed)
+//    "summary": {"categorical": ["outcome"], "numeric": ["participation"]},
+//    "compare": {"factor": "range", "baseline": "inf", "measures": ["participation"]}}
 //
 // Pointers address the *expanded* scenario: the base scenario with every file it references
 // (robot models, vehicles) replaced by the file's content, so "/robot/radio/range_m" reaches
@@ -50,6 +51,15 @@ struct SummarySpec {
   std::vector<std::string> numeric;      // measures as mean, SD and n
 };
 
+// A side-by-side comparison of one factor's levels (e.g. arbiters) on the same worlds and seeds
+// ("compare" in an experiment file): the levels are compared with the baseline level by paired
+// tests over the runs that share everything else (world, replicate, other factors' levels).
+struct CompareSpec {
+  std::string factor;                 // the compared factor's name
+  std::string baseline;               // the label of the level the others are compared with
+  std::vector<std::string> measures;  // numeric measures (default: all of them)
+};
+
 struct Experiment {
   std::string file;           // the experiment file
   std::string scenario_file;  // the base scenario (absolute)
@@ -59,11 +69,16 @@ struct Experiment {
   std::uint64_t master_seed = 0;
   int replicates = 1;
   std::vector<Factor> factors;
-  std::vector<Json> metrics;  // validated metric nodes
+  std::vector<Json> metrics;  // validated metric nodes (completed by their type's prepare)
   std::vector<const MetricType*> metric_types;
+  std::vector<std::vector<MeasureSpec>> metric_measures;  // per metric, for its parameters
+
+  // The spec of a measure by name (nullptr when no metric reports it).
+  const MeasureSpec* measure(const std::string& name) const;
   SummarySpec summary;
-  Json analysis;  // the "analysis" entry as written (null when absent)
-  Json plots;     // the "plots" entry as written (null when absent)
+  Json analysis;                       // the "analysis" entry as written (null when absent)
+  Json plots;                          // the "plots" entry as written (null when absent)
+  std::optional<CompareSpec> compare;  // the "compare" entry (the "arbitration" metric is added)
   // 16 hex digits over everything that affects the runs (the expanded scenario, factors,
   // worlds, replicates, duration, metrics and the framework version)
   std::string config_hash;

@@ -42,9 +42,18 @@ class Metric : public sim::Observer {
 using MetricFactory = std::function<std::unique_ptr<Metric>(const Params&)>;
 
 struct MetricType {
-  TypeInfo info;  // name, doc and parameters (kind and factories unused)
-  std::vector<MeasureSpec> measures;
+  TypeInfo info;                      // name, doc and parameters (kind and factories unused)
+  std::vector<MeasureSpec> measures;  // the measures, when they do not depend on parameters
   MetricFactory make;
+  // Optional: the measures for these parameters (e.g. one column per named behaviour).
+  std::function<std::vector<MeasureSpec>(const Params&)> measures_for;
+  // Optional: completes a metric node before validation from the expanded base scenario (e.g.
+  // the behaviour names of its vehicle when the node lists none).
+  std::function<void(Json& node, const Json& scenario, const Registry& registry)> prepare;
+
+  std::vector<MeasureSpec> measuresFor(const Params& params) const {
+    return measures_for ? measures_for(params) : measures;
+  }
 };
 
 class MetricRegistry {
@@ -62,7 +71,7 @@ class MetricRegistry {
   std::map<std::string, MetricType, std::less<>> types_;
 };
 
-// Registers the built-in metrics: "mobbing" and "motion".
+// Registers the built-in metrics: "mobbing", "motion" and "arbitration".
 void registerMetrics(MetricRegistry& registry);
 // A registry holding the built-in metrics.
 const MetricRegistry& builtinMetrics();

@@ -4,6 +4,7 @@
 //   runs.csv, runs.jsonl  one row per run in run-id order (deterministic fields only)
 //   events.jsonl          every run's event log in run-id order, "run" in each line
 //   summary.txt/.json     the summary tables (see summary.h)
+//   compare.txt/.json/.svg  the comparison, when the experiment has one (see compare.h)
 //   timing.csv            wall seconds per run (not deterministic)
 //   manifest.json         config hash, version, command line, start/end, jobs, runs/s
 //   journal.jsonl         the durable record: a header naming the config hash, then one line
