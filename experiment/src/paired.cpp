@@ -90,6 +90,10 @@ SignedRank signedRank(const std::vector<double>& x, const std::vector<double>& y
   d.erase(std::remove(d.begin(), d.end(), 0.0), d.end());
   r.n = d.size();
   r.zeros = all - r.n;
+  if (all == 0) {
+    r.z = r.p = kNaN;
+    return r;
+  }
   if (r.n == 0) {
     r.v = 0.0;
     r.z = kNaN;

@@ -49,9 +49,10 @@ void TraceWriter::onStep(const World& world) {
   Json robots = Json::array();
   for (std::size_t i = 0; i < world.robotCount(); ++i) {
     const RobotState& r = world.robot(static_cast<int>(i));
-    Json shares = Json::object();
+    Json shares = Json::object(), suppressed = Json::array();
     for (const auto& c : r.decision.contributions) {
       if (c.activation > 0) shares[c.behavior] = c.weight;
+      if (c.activation > 0 && c.weight == 0) suppressed.push_back(c.behavior);
     }
     robots.push_back({{"id", i},
                       {"x_m", r.pose.x_m},
@@ -61,7 +62,8 @@ void TraceWriter::onStep(const World& world) {
                       {"right", r.command.right},
                       {"state", r.controller.state()},
                       {"winner", r.decision.winner},
-                      {"contributions", shares}});
+                      {"contributions", shares},
+                      {"suppressed", suppressed}});
   }
   out_ << Json{{"tick", world.tick()}, {"time_s", world.time_s()}, {"robots", robots}}.dump()
        << '\n';

@@ -12,7 +12,7 @@
 //   positive differences. With fewer than 50 non-zero differences, no ties and no zeros, p is
 //   exact (the null distribution of V by enumeration); otherwise the normal approximation with
 //   the tie-corrected variance and a continuity correction of 0.5. With no non-zero
-//   differences V = 0 and p = 1.
+//   differences V = 0 and p = 1; with no pairs at all p is undefined (NaN).
 // - Bonferroni: p times the family size, capped at 1.
 #pragma once
 

@@ -21,7 +21,8 @@ class EventLogWriter : public Observer {
 
 // One line after every `every`-th step: {"tick" (steps done), "time_s", "robots": [{"id", "x_m",
 // "y_m", "yaw_rad", "left", "right" (the command just integrated), "state", "winner",
-// "contributions" (share per active behaviour)}]}.
+// "contributions" (share of the command per active behaviour; the shares sum to 1),
+// "suppressed" (active behaviours whose share is 0)}]}: the arbitration trace.
 class TraceWriter : public Observer {
  public:
   TraceWriter(std::ostream& out, std::uint64_t every) : out_(out), every_(every ? every : 1) {}
