@@ -32,4 +32,27 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
 int decide(const Registry& registry, const std::string& file, const std::string& script,
            bool as_json, std::ostream& out, std::ostream& err);
 
+// `vehicles analyze`: repeated-measures ANOVA tables of a runs table (see cli/analyze.cpp).
+struct AnalyzeOptions {
+  std::string runs;                    // the long-format CSV
+  std::string dv, subject;             // columns
+  std::vector<std::string> within;     // factor columns
+  std::vector<std::string> levels;     // "FACTOR=LEVEL,LEVEL,..." explicit level orders
+  std::vector<std::string> contrasts;  // experiment::parseContrast syntax
+  std::string spec_file;               // "" or a JSON file with the analyses (instead of the above)
+  std::string json_file;               // "" for none: the results as JSON
+};
+int analyze(const AnalyzeOptions& options, std::ostream& out, std::ostream& err);
+
+// `vehicles plot`: the SVG figures of a runs table.
+struct PlotOptions {
+  std::string runs, out_dir;
+  std::string measure, x, lines;        // interaction plot
+  std::string outcome = "outcome";      // stacked bars of this column ...
+  std::vector<std::string> by;          // ... by each of these factors
+  std::vector<std::string> categories;  // stacking order, bottom first
+  std::vector<std::string> levels;      // "FACTOR=LEVEL,LEVEL,..."
+};
+int plot(const PlotOptions& options, std::ostream& out, std::ostream& err);
+
 }  // namespace vehicles::cli

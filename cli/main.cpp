@@ -71,6 +71,43 @@ int main(int argc, char** argv) {
     code = vehicles::cli::run(registry, run_options, std::cout, std::cerr);
   });
 
+  vehicles::cli::AnalyzeOptions analyze_options;
+  auto* analyze = app.add_subcommand("analyze", "repeated-measures ANOVA of a runs table");
+  analyze->add_option("RUNS", analyze_options.runs, "runs CSV (long format)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  analyze->add_option("--dv", analyze_options.dv, "dependent variable column");
+  analyze->add_option("--within", analyze_options.within, "within-subject factor columns")
+      ->delimiter(',');
+  analyze->add_option("--subject", analyze_options.subject, "subject column");
+  analyze->add_option("--levels", analyze_options.levels, "level order: FACTOR=L1,L2,...");
+  analyze->add_option("--contrast", analyze_options.contrasts,
+                      "[NAME=]FACTOR:KIND[*FACTOR:KIND][@FAMILY], KIND helmert, adjacent, "
+                      "vs_control[(LEVEL)] or weights w1,w2,...");
+  analyze
+      ->add_option("--spec", analyze_options.spec_file,
+                   "JSON with the analyses (an experiment file's \"analysis\")")
+      ->check(CLI::ExistingFile);
+  analyze->add_option("--json", analyze_options.json_file, "also write the results as JSON here");
+  analyze->callback([&] { code = vehicles::cli::analyze(analyze_options, std::cout, std::cerr); });
+
+  vehicles::cli::PlotOptions plot_options;
+  auto* plot = app.add_subcommand("plot", "SVG figures of a runs table");
+  plot->add_option("RUNS", plot_options.runs, "runs CSV (long format)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  plot->add_option("--out", plot_options.out_dir, "directory for the SVG files")->required();
+  plot->add_option("--measure", plot_options.measure, "interaction plot: numeric column");
+  plot->add_option("--x", plot_options.x, "interaction plot: factor on the x axis");
+  plot->add_option("--lines", plot_options.lines, "interaction plot: one line per level");
+  plot->add_option("--outcome", plot_options.outcome, "stacked bars: category column")
+      ->capture_default_str();
+  plot->add_option("--by", plot_options.by, "stacked bars: one panel per factor")->delimiter(',');
+  plot->add_option("--categories", plot_options.categories, "stacking order, bottom first")
+      ->delimiter(',');
+  plot->add_option("--levels", plot_options.levels, "level order: FACTOR=L1,L2,...");
+  plot->callback([&] { code = vehicles::cli::plot(plot_options, std::cout, std::cerr); });
+
   CLI11_PARSE(app, argc, argv);
   return code;
 }

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 
@@ -386,6 +388,72 @@ std::string interactionPlotSvg(const CsvTable& runs, const InteractionPlotSpec& 
     svg.text(legend_x + 2 * kSwatch + 6, row, series[s], "start", "class=\"legend-label\"");
   }
   return svg.finish();
+}
+
+FigureSet defaultFigures(const CsvTable& runs, const AnovaSpec& analysis,
+                         const std::string& outcome_column) {
+  FigureSet set;
+  if (analysis.within.size() >= 2) {
+    InteractionPlotSpec plot;
+    plot.measure = analysis.dv;
+    plot.x = analysis.within[0];
+    plot.lines = analysis.within[1];
+    plot.levels = analysis.levels;
+    set.interactions.push_back(plot);
+  }
+  if (runs.hasColumn(outcome_column) && !analysis.within.empty()) {
+    StackedBarsSpec bars;
+    bars.outcome = outcome_column;
+    bars.by = analysis.within;
+    bars.levels = analysis.levels;
+    set.bars.push_back(bars);
+  }
+  return set;
+}
+
+std::string figureFileName(const StackedBarsSpec& spec) {
+  return spec.outcome + "_by_" + joined(spec.by, "_") + ".svg";
+}
+
+std::string figureFileName(const InteractionPlotSpec& spec) {
+  return spec.measure + "_by_" + spec.x + "_and_" + spec.lines + ".svg";
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": cannot write (as " + tmp + ")");
+  }
+  std::error_code error;
+  std::filesystem::rename(tmp, path, error);
+  if (error) {
+    std::filesystem::remove(tmp, error);
+    throw std::runtime_error(path + ": cannot write: " + error.message());
+  }
+}
+
+std::vector<std::string> writeFigures(const CsvTable& runs, const FigureSet& set,
+                                      const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw std::runtime_error(dir + ": cannot create the directory: " + error.message());
+  // Render everything first, so bad data writes no file at all.
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const auto& bars : set.bars) {
+    files.emplace_back(figureFileName(bars), stackedBarsSvg(runs, bars));
+  }
+  for (const auto& plot : set.interactions) {
+    files.emplace_back(figureFileName(plot), interactionPlotSvg(runs, plot));
+  }
+  std::vector<std::string> paths;
+  for (const auto& [name, svg] : files) {
+    paths.push_back((std::filesystem::path(dir) / name).string());
+    writeFileAtomically(paths.back(), svg);
+  }
+  return paths;
 }
 
 }  // namespace vehicles::experiment

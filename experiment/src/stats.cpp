@@ -595,6 +595,20 @@ AnovaSpec anovaSpecFromJson(const nlohmann::json& value, const std::string& file
   return spec;
 }
 
+std::vector<AnovaSpec> anovaSpecsFromJson(const nlohmann::json& value, const std::string& file,
+                                          const std::string& pointer) {
+  if (value.is_object()) return {anovaSpecFromJson(value, file, pointer)};
+  if (!value.is_array() || value.empty()) {
+    throw ConfigError(file, pointer, "an analysis object or a non-empty array of them",
+                      vehicles::describe(value));
+  }
+  std::vector<AnovaSpec> out;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    out.push_back(anovaSpecFromJson(value[i], file, (Pointer(pointer) / i).to_string()));
+  }
+  return out;
+}
+
 nlohmann::json anovaSpecToJson(const AnovaSpec& spec) {
   Json out = {{"dv", spec.dv}, {"within", spec.within}, {"subject", spec.subject}};
   if (!spec.levels.empty()) out["levels"] = spec.levels;

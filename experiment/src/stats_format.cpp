@@ -12,8 +12,8 @@ namespace {
 
 // Significant digits of sums of squares, mean squares, F and means in the text tables.
 constexpr int kDigits = 6;
-// Below this a p value is printed in scientific notation.
-constexpr double kSmallP = 1e-4;
+// Below this a p value is printed in scientific notation (above it, 4 decimals).
+constexpr double kSmallP = 1e-3;
 
 std::string general(double x, int digits = kDigits) {
   if (std::isnan(x)) return "undefined";
@@ -144,7 +144,17 @@ std::string formatAnova(const AnovaResult& r) {
                          fixed(c.partial_eta_sq));
     }
   }
-  return out;
+  // No trailing blanks (columns left empty at the end of a row).
+  std::string trimmed;
+  std::size_t start = 0;
+  while (start < out.size()) {
+    const std::size_t end = out.find('\n', start);
+    std::string line = out.substr(start, end - start);
+    line.erase(line.find_last_not_of(' ') + 1);
+    trimmed += line + "\n";
+    start = end + 1;
+  }
+  return trimmed;
 }
 
 nlohmann::json anovaToJson(const AnovaResult& r) {

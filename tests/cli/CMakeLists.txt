@@ -9,3 +9,11 @@ foreach(name validate_configs validate_errors list decide decide_errors schema_v
   add_test(NAME "cli: ${name}" COMMAND ${check} ${name})
   set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
 endforeach()
+
+# `vehicles analyze` and `vehicles plot` end to end (standard library only).
+set(check_stats ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_stats.py
+    --vehicles $<TARGET_FILE:vehicles_cli> --source ${PROJECT_SOURCE_DIR})
+foreach(name analyze_json analyze_degenerate_json analyze_errors analyze_spec plot)
+  add_test(NAME "cli: ${name}" COMMAND ${check_stats} ${name})
+  set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
+endforeach()

@@ -57,4 +57,28 @@ struct InteractionPlotSpec {
 // dodged sideways so the bars do not overlap. Throws like describe().
 std::string interactionPlotSvg(const CsvTable& runs, const InteractionPlotSpec& spec);
 
+// The figures a sweep writes for one analysis: the interaction plot of its dv (x = its first
+// within factor, lines = its second; none with a single factor) and, when runs has a column
+// outcome_column, the stacked bars of that column by every within factor.
+struct FigureSet {
+  std::vector<StackedBarsSpec> bars;
+  std::vector<InteractionPlotSpec> interactions;
+};
+FigureSet defaultFigures(const CsvTable& runs, const AnovaSpec& analysis,
+                         const std::string& outcome_column = "outcome");
+
+// File names: "<outcome>_by_<f1>_<f2>.svg" and "<measure>_by_<x>_and_<lines>.svg".
+std::string figureFileName(const StackedBarsSpec& spec);
+std::string figureFileName(const InteractionPlotSpec& spec);
+
+// Renders every figure of set and writes it into directory dir (created if missing), each file
+// atomically (written to a temporary file beside it, then renamed). Returns the paths written.
+// Throws std::runtime_error for bad data (as the renderers) or a file that cannot be written.
+std::vector<std::string> writeFigures(const CsvTable& runs, const FigureSet& set,
+                                      const std::string& dir);
+
+// Writes content to path atomically: path + ".tmp" first, then renamed over path. Throws
+// std::runtime_error naming the path when it cannot.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
 }  // namespace vehicles::experiment

@@ -158,6 +158,10 @@ struct AnovaResult {
 // (implied by "weights"). Unknown keys and wrong types throw ConfigError(file, pointer, ...).
 AnovaSpec anovaSpecFromJson(const nlohmann::json& value, const std::string& file,
                             const std::string& pointer);
+// Reads an experiment file's "analysis" entry: an array of analyses (or a single analysis
+// object), at pointer (e.g. "/analysis").
+std::vector<AnovaSpec> anovaSpecsFromJson(const nlohmann::json& value, const std::string& file,
+                                          const std::string& pointer);
 // The spec as JSON, in the form anovaSpecFromJson reads.
 nlohmann::json anovaSpecToJson(const AnovaSpec& spec);
 
