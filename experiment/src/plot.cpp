@@ -292,7 +292,13 @@ std::string interactionPlotSvg(const CsvTable& runs, const InteractionPlotSpec& 
   if (spec.x == spec.lines) {
     throw std::runtime_error(runs.file + ": the x factor and the lines factor must differ");
   }
-  const Descriptives d = describe(runs, spec.measure, {spec.lines, spec.x}, spec.levels);
+  // Level orders of other factors (an analysis's third factor, say) do not concern this plot.
+  LevelOrder levels;
+  for (const auto& name : {spec.lines, spec.x}) {
+    const auto given = spec.levels.find(name);
+    if (given != spec.levels.end()) levels.insert(*given);
+  }
+  const Descriptives d = describe(runs, spec.measure, {spec.lines, spec.x}, levels);
   const std::vector<std::string>& series = d.factors[0].levels;
   const std::vector<std::string>& xs = d.factors[1].levels;
   const auto cell = [&](std::size_t s, std::size_t x) -> const CellSummary& {

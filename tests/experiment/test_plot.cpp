@@ -2,6 +2,9 @@
 // error bars for a known input.
 #include <catch2/catch.hpp>
 #include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -222,6 +225,40 @@ TEST_CASE("plot: interaction plot has a point, an error bar and two caps per cel
     const auto& three = find(elements, "point", {{"data-series", "3"}, {"data-level", range}});
     CHECK(std::stod(ten.attributes.at("cy")) < std::stod(three.attributes.at("cy")));
   }
+}
+
+TEST_CASE("plot: default figures of an analysis, written atomically into a directory") {
+  const CsvTable runs = knownRuns();
+  AnovaSpec analysis;
+  analysis.dv = "participation";
+  analysis.subject = "world";
+  analysis.within = {"range", "group_size"};
+  analysis.levels = {{"range", {"inf", "0.5", "0.1"}}};
+  const FigureSet set = defaultFigures(runs, analysis);
+  REQUIRE(set.interactions.size() == 1);
+  REQUIRE(set.bars.size() == 1);
+  CHECK(set.interactions[0].x == "range");
+  CHECK(set.interactions[0].lines == "group_size");
+  CHECK(figureFileName(set.bars[0]) == "outcome_by_range_group_size.svg");
+  CHECK(figureFileName(set.interactions[0]) == "participation_by_range_and_group_size.svg");
+  // Level orders of factors the plot does not show are ignored.
+  InteractionPlotSpec extra = set.interactions[0];
+  extra.levels["seed"] = {"1", "2"};
+  CHECK(count(parseXml(interactionPlotSvg(runs, extra)), "circle", "point") == 6);
+
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "vehicles_test_plot_figures" / "nested";
+  std::filesystem::remove_all(dir.parent_path());
+  const auto paths = writeFigures(runs, set, dir.string());
+  REQUIRE(paths.size() == 2);
+  for (const auto& path : paths) {
+    std::ifstream in(path);
+    const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    CHECK(svg == (path == paths[0] ? stackedBarsSvg(runs, set.bars[0])
+                                   : interactionPlotSvg(runs, set.interactions[0])));
+    CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  }
+  std::filesystem::remove_all(dir.parent_path());
 }
 
 TEST_CASE("plot: labels are escaped and cells with one run have no error bar") {
