@@ -357,10 +357,10 @@ TEST_CASE("stats: a constant added to one subject leaves every within effect unc
   }
 }
 
-TEST_CASE("stats: three within factors give all seven effects, each matching its 1-factor view") {
-  // A 2 x 2 x 3 design whose third factor does nothing: collapsing over it (one record per
-  // subject and (f1, f2) cell, its mean) gives the same F for f1, f2 and f1 x f2 up to the
-  // error terms, and the effects come in order.
+TEST_CASE("stats: three within factors give all seven effects, their SS adding up") {
+  // A 2 x 2 x 3 design: the effects come main effects first, then two-way, then three-way,
+  // with df = the product of (levels - 1), and every effect's SS plus its error SS add up to the
+  // within-subject SS (the orthonormal contrasts partition it).
   std::string text = "s,f1,f2,f3,y\n";
   const int subjects = 5;
   for (int s = 1; s <= subjects; ++s) {
