@@ -251,7 +251,7 @@ TEST_CASE("stats: dataset c matches R, including its rank-deficient error matrix
   CHECK(r.contrasts[2].p == 0);
 }
 
-TEST_CASE("stats: dataset d (ceiling; every error SS exactly zero) matches the exact reference") {
+TEST_CASE("stats: dataset d (ceiling, every error SS exactly zero) matches the exact reference") {
   checkAgainstReference("dataset_d_edge", "participation");
   checkAgainstReference("dataset_d_edge", "unanimous");
   const AnovaResult r = rmAnova(readCsv(kData + "dataset_d_edge.csv"), referenceSpec("unanimous"));
