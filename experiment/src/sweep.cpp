@@ -21,6 +21,7 @@
 
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/csv.h"
+#include "vehicles/experiment/files.h"
 #include "vehicles/experiment/summary.h"
 
 #ifndef VEHICLES_VERSION
@@ -243,36 +244,6 @@ std::string csvValue(const Json& value) {
   if (value.is_string()) return value.get<std::string>();
   if (value.is_null()) return "";
   return value.dump();
-}
-
-void writeFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(systemError("cannot write", tmp));
-  const char* p = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string message = systemError("cannot write", tmp);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error(message);
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (::fdatasync(fd) != 0 || ::close(fd) != 0) {
-    const std::string message = systemError("cannot write", tmp);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(message);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string message = systemError("cannot rename " + tmp + " to", path);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(message);
-  }
 }
 
 SweepOutcome runSweep(const Experiment& e, const Registry& registry, const SweepOptions& o,

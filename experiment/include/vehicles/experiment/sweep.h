@@ -25,6 +25,7 @@
 
 #include "vehicles/core/registry.h"
 #include "vehicles/experiment/experiment.h"
+#include "vehicles/experiment/files.h"
 
 namespace vehicles::experiment {
 
@@ -57,10 +58,6 @@ SweepOutcome runSweep(const Experiment& experiment, const Registry& registry,
 // must belong to this experiment (same hash); the union must cover every run.
 SweepOutcome mergeShards(const Experiment& experiment, const std::vector<std::string>& shard_dirs,
                          const std::string& out_dir, const std::string& command_line);
-
-// Writes `content` to `path` through a temporary file and a rename, so that readers see the
-// old file or the new one, never a partial one. Throws std::runtime_error on failure.
-void writeFileAtomically(const std::string& path, const std::string& content);
 
 // The text of a value in runs.csv: strings as they are, null as an empty field, numbers as
 // JSON writes them (shortest round-trip form).
