@@ -28,9 +28,14 @@ void printOutcome(const experiment::Experiment& e, const experiment::SweepOutcom
                   const std::string& out_dir, std::ostream& out) {
   out << experiment::summarize(e, s.rows).text;
   if (e.compare) out << experiment::compareRuns(e, *e.compare, s.rows).text;
+  out << s.analysis_text;
   out << "\nwritten to " << out_dir << " (runs.csv, runs.jsonl, events.jsonl, summary.txt, "
       << "summary.json, " << (e.compare ? "compare.txt, compare.json, compare.svg, " : "")
-      << "timing.csv, manifest.json)\n";
+      << (e.analyses.empty() ? "" : "analysis.txt, analysis.json, ");
+  for (const std::string& f : s.figures) {
+    out << std::filesystem::path(f).filename().string() << ", ";
+  }
+  out << "timing.csv, manifest.json)\n";
 }
 
 }  // namespace

@@ -39,13 +39,13 @@ long long readInteger(const Json& object, const JsonPointer& at, const char* key
       !(it->is_number_float() && std::floor(it->get<double>()) == it->get<double>())) {
     throw ConfigError("", (at / key).to_string(),
                       "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
-                      describe(*it));
+                      vehicles::describe(*it));
   }
   const double v = it->get<double>();
   if (v < static_cast<double>(min) || v > static_cast<double>(max)) {
     throw ConfigError("", (at / key).to_string(),
                       "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
-                      describe(*it));
+                      vehicles::describe(*it));
   }
   return static_cast<long long>(v);
 }
@@ -55,7 +55,7 @@ std::vector<std::string> stringList(const Json& object, const JsonPointer& at, c
   auto it = object.find(key);
   if (it == object.end()) return out;
   if (!it->is_array())
-    throw ConfigError("", (at / key).to_string(), "an array of names", describe(*it));
+    throw ConfigError("", (at / key).to_string(), "an array of names", vehicles::describe(*it));
   for (std::size_t i = 0; i < it->size(); ++i) {
     out.push_back(readString((*it)[i], at / key / i, "a measure name"));
   }
@@ -81,9 +81,9 @@ std::string describeMissing(const Json& doc, const JsonPointer& pointer) {
     const std::string close = closestMatch(last, keys);
     if (!close.empty()) found.append(" (did you mean \"").append(close).append("\"?)");
   } else if (p.is_array()) {
-    found.append("; \"").append(parent.to_string()).append("\" is ").append(describe(p));
+    found.append("; \"").append(parent.to_string()).append("\" is ").append(vehicles::describe(p));
   } else {
-    found.append("; \"").append(parent.to_string()).append("\" is ").append(describe(p));
+    found.append("; \"").append(parent.to_string()).append("\" is ").append(vehicles::describe(p));
   }
   return found;
 }
@@ -212,11 +212,10 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
   try {
     const JsonPointer root;
     requireObject(document, root, "an experiment object");
-    rejectUnknownKeys(
-        document, root,
-        {"$schema", "description", "doc", "scenario", "duration_s", "worlds", "replicates",
-         "factors", "metrics", "summary", "analysis", "plots", "compare"},
-        "an experiment");
+    rejectUnknownKeys(document, root,
+                      {"$schema", "description", "doc", "scenario", "duration_s", "worlds",
+                       "replicates", "factors", "metrics", "summary", "analysis", "compare"},
+                      "an experiment");
     if (!document.contains("scenario")) {
       throw ConfigError("", "/scenario", "the base scenario's file name", "no such key");
     }
@@ -249,7 +248,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     }
     Json ms = document["metrics"];
     if (!ms.is_array() || ms.empty()) {
-      throw ConfigError("", "/metrics", "a non-empty list of metrics", describe(ms));
+      throw ConfigError("", "/metrics", "a non-empty list of metrics", vehicles::describe(ms));
     }
     bool has_motion = false;
     for (const Json& m : ms)
@@ -287,7 +286,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     if (document.contains("factors")) {
       const Json& fs_json = document["factors"];
       if (!fs_json.is_array())
-        throw ConfigError("", "/factors", "an array of factors", describe(fs_json));
+        throw ConfigError("", "/factors", "an array of factors", vehicles::describe(fs_json));
       for (std::size_t i = 0; i < fs_json.size(); ++i) {
         const Json& f = fs_json[i];
         const JsonPointer at = JsonPointer("/factors") / i;
@@ -300,13 +299,13 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
         if (factor.name.empty() || factor.name.find_first_of(",\"\n\r") != std::string::npos) {
           throw ConfigError("", (at / "name").to_string(),
                             "a non-empty name without commas, quotes or line breaks",
-                            describe(f["name"]));
+                            vehicles::describe(f["name"]));
         }
         if (!columns.insert(factor.name).second) {
           throw ConfigError("", (at / "name").to_string(),
                             "a name unlike the other factors, the measures and run, world, "
                             "replicate, world_seed, seed, steps",
-                            describe(f["name"]));
+                            vehicles::describe(f["name"]));
         }
         std::optional<JsonPointer> pointer;
         auto checkPointer = [&](const std::string& text, const JsonPointer& where) {
@@ -340,7 +339,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
         }
         if (!f.contains("levels") || !f["levels"].is_array() || f["levels"].empty()) {
           throw ConfigError("", (at / "levels").to_string(), "a non-empty array of levels",
-                            f.contains("levels") ? describe(f["levels"]) : "no such key");
+                            f.contains("levels") ? vehicles::describe(f["levels"]) : "no such key");
         }
         std::set<std::string> labels;
         for (std::size_t j = 0; j < f["levels"].size(); ++j) {
@@ -470,8 +469,36 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       }
       e.compare = spec;
     }
-    if (document.contains("analysis")) e.analysis = document["analysis"];
-    if (document.contains("plots")) e.plots = document["plots"];
+    if (document.contains("analysis")) {
+      e.analyses = anovaSpecsFromJson(document["analysis"], file, "/analysis");
+      const std::vector<std::string> all = runColumns(e);
+      const bool single = document["analysis"].is_object();
+      for (std::size_t i = 0; i < e.analyses.size(); ++i) {
+        const AnovaSpec& a = e.analyses[i];
+        const JsonPointer at = single ? JsonPointer("/analysis") : JsonPointer("/analysis") / i;
+        const MeasureSpec* dv = e.measure(a.dv);
+        if (!dv || !dv->categories.empty()) {
+          throw ConfigError("", (at / "dv").to_string(), "a numeric measure of the metrics",
+                            "\"" + a.dv + "\"");
+        }
+        auto isColumn = [&](const std::string& c) {
+          return std::find(all.begin(), all.end(), c) != all.end();
+        };
+        if (!isColumn(a.subject)) {
+          throw ConfigError("", (at / "subject").to_string(), "a column of runs.csv (e.g. world)",
+                            "\"" + a.subject + "\"");
+        }
+        for (std::size_t k = 0; k < a.within.size(); ++k) {
+          bool is_factor = a.within[k] == "replicate";
+          for (const Factor& f : e.factors) is_factor = is_factor || f.name == a.within[k];
+          if (!is_factor) {
+            throw ConfigError("", (at / "within" / k).to_string(),
+                              "a factor of the experiment (or replicate)",
+                              "\"" + a.within[k] + "\"");
+          }
+        }
+      }
+    }
 
     // The version is part of the hash: a newer build may compute different runs.
     Json hashed = {{"version", VEHICLES_VERSION},
@@ -637,8 +664,9 @@ Json experimentSchema(const MetricRegistry& metrics) {
           {"required", {"factor"}},
           {"additionalProperties", false},
           {"properties", {{"factor", doc}, {"baseline", doc}, {"measures", names}, {"doc", doc}}}}},
-        {"analysis", Json::object()},
-        {"plots", Json::object()}}}};
+        {"analysis",
+         {{"description", "repeated-measures ANOVAs of runs.csv (one object or a list)"},
+          {"type", {"object", "array"}}}}}}};
 }
 
 }  // namespace vehicles::experiment

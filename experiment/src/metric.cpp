@@ -102,6 +102,7 @@ class MobbingMetric : public Metric {
                                                             : "partial";
     MeasureValues v;
     v.scalars = {outcome,
+                 switched == static_cast<int>(n) && n > 0 ? 1 : 0,
                  n ? 100.0 * switched / static_cast<double>(n) : 0.0,
                  switched,
                  static_cast<long long>(n),
@@ -351,7 +352,7 @@ Params MetricRegistry::validate(const Json& node, const JsonPointer& where) cons
   if (type_it == node.end() || !type_it->is_string()) {
     throw ConfigError("", (where / "type").to_string(),
                       "a metric type, one of: " + joinNames(known),
-                      type_it == node.end() ? "no \"type\" key" : describe(*type_it));
+                      type_it == node.end() ? "no \"type\" key" : vehicles::describe(*type_it));
   }
   const std::string name = type_it->get<std::string>();
   const MetricType* type = find(name);
@@ -395,6 +396,7 @@ void registerMetrics(MetricRegistry& registry) {
     t.measures = {{"outcome",
                    "unanimous: every robot switched; partial: some; failed: none",
                    {"unanimous", "partial", "failed"}},
+                  {"unanimous", "1 when the outcome is unanimous, else 0 (for an ANOVA of it)"},
                   {"participation", "percent of the group that switched (0..100)"},
                   {"switched", "robots that switched"},
                   {"robots", "robots in the group"},

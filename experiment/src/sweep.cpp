@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -22,6 +23,8 @@
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/files.h"
+#include "vehicles/experiment/plot.h"
+#include "vehicles/experiment/stats.h"
 #include "vehicles/experiment/summary.h"
 
 #ifndef VEHICLES_VERSION
@@ -227,6 +230,27 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
   const Summary summary = summarize(e, outcome.rows);
   writeFileAtomically((dir / "summary.txt").string(), summary.text);
   writeFileAtomically((dir / "summary.json").string(), summary.json.dump(2) + "\n");
+  if (!e.analyses.empty()) {
+    const CsvTable table = parseCsv(csv, (dir / "runs.csv").string());
+    Json results = Json::array();
+    FigureSet figures;
+    std::set<std::string> names;
+    for (const AnovaSpec& spec : e.analyses) {
+      const AnovaResult result = rmAnova(table, spec);
+      outcome.analysis_text.append("\n").append(formatAnova(result));
+      results.push_back(anovaToJson(result));
+      const FigureSet set = defaultFigures(table, spec);
+      for (const auto& b : set.bars) {
+        if (names.insert(figureFileName(b)).second) figures.bars.push_back(b);
+      }
+      for (const auto& p : set.interactions) {
+        if (names.insert(figureFileName(p)).second) figures.interactions.push_back(p);
+      }
+    }
+    writeFileAtomically((dir / "analysis.txt").string(), outcome.analysis_text);
+    writeFileAtomically((dir / "analysis.json").string(), results.dump(2) + "\n");
+    outcome.figures = writeFigures(table, figures, out_dir);
+  }
   if (e.compare) {
     const CompareReport report = compareRuns(e, *e.compare, outcome.rows);
     writeFileAtomically((dir / "compare.txt").string(), report.text);

@@ -121,6 +121,7 @@ TEST_CASE("sweep: every record field, checked against the world run directly", "
                                                 "range",
                                                 "group_size",
                                                 "outcome",
+                                                "unanimous",
                                                 "participation",
                                                 "switched",
                                                 "robots",
@@ -227,6 +228,7 @@ TEST_CASE("sweep: every record field, checked against the world run directly", "
     CHECK(col("messages_received") == std::to_string(received));
     const int n = static_cast<int>(world.robotCount());
     CHECK(col("outcome") == (switched == n ? "unanimous" : switched == 0 ? "failed" : "partial"));
+    CHECK(col("unanimous") == (switched == n ? "1" : "0"));
     CHECK(std::stod(col("participation")) == 100.0 * switched / n);
     if (first_call < 0) {
       CHECK(col("first_call_s").empty());
@@ -399,4 +401,32 @@ TEST_CASE("sweep: with an infinite call range every robot that hears a call mobs
     CHECK(row[runs.column("outcome")] == (called.count(run) ? "unanimous" : "failed"));
   }
   CHECK(called.size() >= 3);
+}
+
+TEST_CASE("sweep: the declared analyses and their figures are written with the records",
+          "[sweep]") {
+  TempDir dir("analysis");
+  Json doc = smallExperiment();
+  doc["analysis"] = Json::parse(R"([{"dv": "participation", "within": ["range", "group_size"],
+                                     "subject": "world",
+                                     "contrasts": [{"factor": "range", "type": "vs_control"}]}])");
+  const Experiment e = load(doc, dir / "small.json");
+  REQUIRE(e.analyses.size() == 1);
+  const SweepOutcome s = sweep(e, dir / "out", 2);
+  // The same analysis run on the written runs.csv.
+  const AnovaResult direct = rmAnova(readCsv(dir / "out/runs.csv"), e.analyses[0]);
+  CHECK(Json::parse(read(dir / "out/analysis.json")) == Json::array({anovaToJson(direct)}));
+  std::string text = "\n";
+  text.append(formatAnova(direct));
+  CHECK(read(dir / "out/analysis.txt") == text);
+  CHECK(s.analysis_text == text);
+  CHECK(fs::exists(dir.path / "out/outcome_by_range_group_size.svg"));
+  CHECK(fs::exists(dir.path / "out/participation_by_range_and_group_size.svg"));
+  CHECK(s.figures.size() == 2);
+
+  doc["analysis"][0]["dv"] = "outcome";
+  CHECK(experimentError(doc).pointer() == "/analysis/0/dv");
+  doc["analysis"][0]["dv"] = "participation";
+  doc["analysis"][0]["within"] = {"range", "size"};
+  CHECK(experimentError(doc).pointer() == "/analysis/0/within/1");
 }

@@ -33,6 +33,7 @@
 
 #include "vehicles/core/registry.h"
 #include "vehicles/experiment/metric.h"
+#include "vehicles/experiment/stats.h"
 
 namespace vehicles::experiment {
 
@@ -76,8 +77,10 @@ struct Experiment {
   // The spec of a measure by name (nullptr when no metric reports it).
   const MeasureSpec* measure(const std::string& name) const;
   SummarySpec summary;
-  Json analysis;                       // the "analysis" entry as written (null when absent)
-  Json plots;                          // the "plots" entry as written (null when absent)
+  // The "analysis" entry: repeated-measures ANOVAs of runs.csv that the sweep prints and
+  // writes (analysis.txt, analysis.json) with their figures. Checked at load: dv a numeric
+  // measure, within the experiment's factors (or replicate), subject a run column.
+  std::vector<AnovaSpec> analyses;
   std::optional<CompareSpec> compare;  // the "compare" entry (the "arbitration" metric is added)
   // 16 hex digits over everything that affects the runs (the expanded scenario, factors,
   // worlds, replicates, duration, metrics and the framework version)

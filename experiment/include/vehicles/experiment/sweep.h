@@ -5,6 +5,8 @@
 //   events.jsonl          every run's event log in run-id order, "run" in each line
 //   summary.txt/.json     the summary tables (see summary.h)
 //   compare.txt/.json/.svg  the comparison, when the experiment has one (see compare.h)
+//   analysis.txt/.json    the experiment's ANOVAs, when it declares them (see stats.h), and
+//   *.svg                 their figures (stacked outcome bars, interaction plots; plot.h)
 //   timing.csv            wall seconds per run (not deterministic)
 //   manifest.json         config hash, version, command line, start/end, jobs, runs/s
 //   journal.jsonl         the durable record: a header naming the config hash, then one line
@@ -46,6 +48,8 @@ struct SweepOutcome {
   int jobs = 1;              // worker threads used
   bool complete = false;     // every run of the experiment recorded and the outputs written
   std::vector<std::vector<Json>> rows;  // when complete: every run's values in run-id order
+  std::string analysis_text;            // when complete: the ANOVA tables ("" without)
+  std::vector<std::string> figures;     // when complete: the figure files written
 };
 
 // Runs (the missing runs of) an experiment into options.out_dir. Throws std::runtime_error for
