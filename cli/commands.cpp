@@ -7,12 +7,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <ostream>
 
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
 #include "vehicles/experiment/documents.h"
+#include "vehicles/experiment/metric.h"
 #include "vehicles/sim/documents.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
@@ -68,60 +70,88 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
 }
 
 int list(const Registry& registry, ListFormat format, std::ostream& out) {
+  // Behaviours, arbiters and (from the experiment module) scenario metrics.
+  struct Group {
+    const char* kind;   // JSON / Markdown kind
+    const char* title;  // text heading
+    std::vector<const TypeInfo*> types;
+  };
+  std::vector<Group> groups = {{"behavior", "Behaviours", {}},
+                               {"arbiter", "Arbiters", {}},
+                               {"metric", "Metrics (experiment files)", {}}};
+  for (const auto& [name, type] : registry.types()) {
+    groups[type.kind == NodeKind::Behavior ? 0 : 1].types.push_back(&type);
+  }
+  std::map<std::string, std::string> measures;  // metric -> its measures (fixed ones)
+  for (const auto& [name, metric] : experiment::builtinMetrics().types()) {
+    groups[2].types.push_back(&metric.info);
+    std::vector<std::string> names;
+    std::vector<experiment::MeasureSpec> specs = metric.measures;
+    if (metric.measures_for) {
+      // Measures that depend on parameters: shown for a behaviour named <b>.
+      const Json node = {{"type", name}, {"behaviors", {"<b>"}}};
+      specs = metric.measuresFor(experiment::builtinMetrics().validate(node, JsonPointer()));
+    }
+    for (const auto& m : specs) names.push_back(m.name);
+    measures[name] = joinNames(names);
+  }
   if (format == ListFormat::Markdown) {
     out << "| type | kind | what it does | parameters (default) |\n|---|---|---|---|\n";
-    for (NodeKind kind : {NodeKind::Behavior, NodeKind::Arbiter}) {
-      for (const auto& [name, type] : registry.types()) {
-        if (type.kind != kind) continue;
+    for (const Group& g : groups) {
+      for (const TypeInfo* type : g.types) {
         std::string params;
-        for (const auto& p : type.params) {
+        for (const auto& p : type->params) {
           params += (params.empty() ? "" : ", ") + ("`" + p.name) +
                     (p.required()                ? " (required)`"
                      : p.default_value.is_null() ? " (optional)`"
                      : p.type == ParamType::Json ? "`"
                                                  : " = " + p.default_value.dump() + "`");
         }
-        out << fmt::format("| `{}` | {} | {} | {} |\n", name,
-                           kind == NodeKind::Behavior ? "behaviour" : "arbiter", type.doc, params);
+        const std::string kind = std::string(g.kind) == "behavior" ? "behaviour" : g.kind;
+        out << fmt::format("| `{}` | {} | {} | {} |\n", type->name, kind, type->doc, params);
       }
     }
     return 0;
   }
   if (format == ListFormat::Json) {
     Json all = Json::array();
-    for (const auto& [name, type] : registry.types()) {
-      Json params = Json::array();
-      for (const auto& p : type.params) {
-        Json entry = {{"name", p.name},
-                      {"type", typeName(p)},
-                      {"doc", p.doc},
-                      {"required", p.required()},
-                      {"default", p.default_value}};
-        if (std::isfinite(p.min)) entry["min"] = p.min;
-        if (std::isfinite(p.max)) entry["max"] = p.max;
-        if (!p.choices.empty()) entry["choices"] = p.choices;
-        params.push_back(entry);
+    for (const Group& g : groups) {
+      for (const TypeInfo* type : g.types) {
+        Json params = Json::array();
+        for (const auto& p : type->params) {
+          Json entry = {{"name", p.name},
+                        {"type", typeName(p)},
+                        {"doc", p.doc},
+                        {"required", p.required()},
+                        {"default", p.default_value}};
+          if (std::isfinite(p.min)) entry["min"] = p.min;
+          if (std::isfinite(p.max)) entry["max"] = p.max;
+          if (!p.choices.empty()) entry["choices"] = p.choices;
+          params.push_back(entry);
+        }
+        Json entry = {
+            {"type", type->name}, {"kind", g.kind}, {"doc", type->doc}, {"params", params}};
+        if (measures.count(type->name) && std::string(g.kind) == "metric") {
+          entry["measures"] = measures[type->name];
+        }
+        all.push_back(entry);
       }
-      all.push_back({{"type", name},
-                     {"kind", type.kind == NodeKind::Behavior ? "behavior" : "arbiter"},
-                     {"doc", type.doc},
-                     {"params", params}});
     }
     out << all.dump(2) << "\n";
     return 0;
   }
-  for (NodeKind kind : {NodeKind::Behavior, NodeKind::Arbiter}) {
-    out << (kind == NodeKind::Behavior ? "Behaviours\n" : "\nArbiters\n");
-    for (const auto& [name, type] : registry.types()) {
-      if (type.kind != kind) continue;
-      out << fmt::format("\n  {}: {}\n", name, type.doc);
-      for (const auto& p : type.params) {
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    out << (k ? "\n" : "") << groups[k].title << "\n";
+    for (const TypeInfo* type : groups[k].types) {
+      out << fmt::format("\n  {}: {}\n", type->name, type->doc);
+      for (const auto& p : type->params) {
         const std::string def =
             p.required() ? "required"
                          : (p.default_value.is_null() ? "optional" : "= " + p.default_value.dump());
         out << fmt::format("    {:<22} {:<9} {:<18} {:<16} {}\n", p.name, typeName(p), def,
                            rangeText(p), p.doc);
       }
+      if (k == 2) out << fmt::format("    measures: {}\n", measures[type->name]);
     }
   }
   return 0;

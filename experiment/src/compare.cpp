@@ -90,7 +90,8 @@ std::string svgChart(const CompareSpec& spec, const std::vector<Column>& columns
   for (std::size_t m = 0; m < spec.measures.size(); ++m) {
     const int px = 10 + static_cast<int>(m % per_row) * panel_w;
     const int py = 55 + static_cast<int>(m / per_row) * panel_h;
-    const int left = px + 45, right = px + panel_w - 10, top = py + 22, bottom = py + panel_h - 30;
+    // The legend names the bars (labels under them would overlap).
+    const int left = px + 45, right = px + panel_w - 10, top = py + 22, bottom = py + panel_h - 20;
     double lo = 0.0, hi = 0.0;
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const Describe& d = stats[m][c];
@@ -139,9 +140,6 @@ std::string svgChart(const CompareSpec& spec, const std::vector<Column>& columns
             xc, y(d.ci_low), y(d.ci_high), xc - 4, y(d.ci_low), xc + 4, xc - 4, y(d.ci_high),
             xc + 4);
       }
-      svg += fmt::format(
-          "<text x=\"{:.2f}\" y=\"{}\" text-anchor=\"middle\" font-size=\"9\">{}</text>\n",
-          x0 + w / 2, bottom + 12, escapeXml(columns[c].label));
     }
     svg += "</g>\n";
   }

@@ -85,7 +85,8 @@ def check_list(opts):
     r = run([opts.vehicles, "list"])
     expect(r.returncode == 0, "list failed")
     types = ["wiring", "fear", "aggression", "love", "explorer", "avoid_obstacles", "cruise",
-             "wander", "subsumption", "weighted", "winner_take_all", "voting", "state_machine"]
+             "wander", "subsumption", "weighted", "winner_take_all", "voting", "state_machine",
+             "mobbing", "motion", "arbitration"]
     for t in types:
         expect("\n  %s: " % t in r.stdout, "list lacks " + t)
     r = run([opts.vehicles, "list", "--json"])
@@ -94,6 +95,8 @@ def check_list(opts):
     gain = [p for p in listed["fear"]["params"] if p["name"] == "gain"][0]
     expect(gain["default"] == 1.0 and gain["min"] == -10 and gain["max"] == 10, str(gain))
     expect(listed["state_machine"]["kind"] == "arbiter", "state_machine kind")
+    expect(listed["mobbing"]["kind"] == "metric" and "participation" in listed["mobbing"]["measures"],
+           "mobbing metric: %s" % listed["mobbing"])
 
 
 def check_decide(opts):
