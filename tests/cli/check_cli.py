@@ -9,6 +9,7 @@ import argparse
 import glob
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -252,6 +253,18 @@ def check_sweep(opts):
         expect(not os.path.exists(os.path.join(d, "bad")), "an output folder for a bad experiment")
         r = run([opts.vehicles, "validate", exp])
         expect(r.returncode == 0 and "experiment, 8 runs" in r.stdout, r.stdout + r.stderr)
+        # On a terminal (script(1) gives it one) the progress line appears; --quiet silences it.
+        if shutil.which("script"):
+            for quiet, wanted in (("", True), (" --quiet", False)):
+                out = os.path.join(d, "tty" + quiet.strip())
+                cmd = "%s sweep %s --out %s --jobs 2%s >/dev/null" % (opts.vehicles, exp, out, quiet)
+                # Bytes: text mode would turn the progress line's carriage returns into newlines.
+                r = subprocess.run(["script", "-q", "-e", "-c", cmd, "/dev/null"],
+                                   capture_output=True)
+                expect(r.returncode == 0, "sweep under script: %r" % r.stdout)
+                shown = b"\r" in r.stdout and b"/8 runs" in r.stdout and b"runs/s" in r.stdout \
+                    and b"ETA" in r.stdout
+                expect(shown == wanted, "progress line%s: %r" % (quiet, r.stdout))
 
 
 def check_sweep_killed(opts):
