@@ -74,20 +74,23 @@ int main(int argc, char** argv) {
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line.append(i ? " " : "").append(argv[i]);
 
+  // The options sweep and compare share.
+  auto sweepOptions = [](CLI::App* command, vehicles::cli::SweepCommand& c) {
+    command->add_option("EXPERIMENT", c.experiment, "experiment JSON")
+        ->required()
+        ->check(CLI::ExistingFile);
+    command->add_option("--out", c.out_dir, "output folder (default results/<experiment name>)");
+    command->add_option("--jobs,-j", c.jobs, "worker threads (0: all cores; default 1)")
+        ->check(CLI::NonNegativeNumber);
+    command->add_flag("--resume", c.resume, "continue the sweep recorded in the output folder");
+    command->add_flag("--quiet,-q", c.quiet, "no progress or timing lines");
+  };
+
   vehicles::cli::SweepCommand sweep_command;
   sweep_command.command_line = command_line;
   auto* sweep =
       app.add_subcommand("sweep", "run an experiment's factorial sweep, print its tables");
-  sweep->add_option("EXPERIMENT", sweep_command.experiment, "experiment JSON")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sweep->add_option("--out", sweep_command.out_dir,
-                    "output folder (default results/<experiment name>)");
-  sweep->add_option("--jobs,-j", sweep_command.jobs, "worker threads (0: all cores; default 1)")
-      ->check(CLI::NonNegativeNumber);
-  sweep->add_flag("--resume", sweep_command.resume,
-                  "continue the sweep recorded in the output folder");
-  sweep->add_flag("--quiet,-q", sweep_command.quiet, "no progress or timing lines");
+  sweepOptions(sweep, sweep_command);
   sweep->add_option("--shard", sweep_command.shard,
                     "run only shard i of n (i/n); join the shards with merge");
   sweep->callback(
@@ -98,20 +101,11 @@ int main(int argc, char** argv) {
   compare_command.compare = true;
   auto* compare = app.add_subcommand(
       "compare", "run an experiment that compares a factor's levels (e.g. arbiters) side by side");
-  compare->add_option("EXPERIMENT", compare_command.experiment, "experiment JSON")
-      ->required()
-      ->check(CLI::ExistingFile);
+  sweepOptions(compare, compare_command);
   compare->add_option("--factor", compare_command.compare_factor,
                       "the compared factor (default: the experiment's \"compare\" block)");
   compare->add_option("--baseline", compare_command.compare_baseline,
                       "the level the others are compared with (default: its first level)");
-  compare->add_option("--out", compare_command.out_dir,
-                      "output folder (default results/<experiment name>)");
-  compare->add_option("--jobs,-j", compare_command.jobs, "worker threads (0: all cores; default 1)")
-      ->check(CLI::NonNegativeNumber);
-  compare->add_flag("--resume", compare_command.resume,
-                    "continue the sweep recorded in the output folder");
-  compare->add_flag("--quiet,-q", compare_command.quiet, "no progress or timing lines");
   compare->callback(
       [&] { code = vehicles::cli::sweep(registry, compare_command, std::cout, std::cerr); });
 

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "vehicles/experiment/paired.h"
+#include "vehicles/experiment/plot.h"
+#include "vehicles/experiment/stats.h"
 
 namespace vehicles::experiment {
 
@@ -23,29 +25,6 @@ std::string pText(double p) {
   if (std::isnan(p)) return "-";
   if (p < 0.001) return "<0.001";
   return fmt::format("{:.3f}", p);
-}
-
-std::string escapeXml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out.push_back(c);
-    }
-  }
-  return out;
 }
 
 // A tick step of about range/4 from {1, 2, 5} x 10^k.
@@ -65,7 +44,7 @@ struct Column {
 };
 
 std::string svgChart(const CompareSpec& spec, const std::vector<Column>& columns,
-                     const std::vector<std::vector<Describe>>& stats) {
+                     const std::vector<std::vector<CellSummary>>& stats) {
   const int panel_w = 240, panel_h = 200, per_row = 3;
   const int rows = static_cast<int>((spec.measures.size() + per_row - 1) / per_row);
   const int width = panel_w * per_row + 20, height = panel_h * rows + 70;
@@ -94,7 +73,7 @@ std::string svgChart(const CompareSpec& spec, const std::vector<Column>& columns
     const int left = px + 45, right = px + panel_w - 10, top = py + 22, bottom = py + panel_h - 20;
     double lo = 0.0, hi = 0.0;
     for (std::size_t c = 0; c < columns.size(); ++c) {
-      const Describe& d = stats[m][c];
+      const CellSummary& d = stats[m][c];
       for (double v : {d.mean, d.ci_low, d.ci_high}) {
         if (std::isfinite(v)) {
           lo = std::min(lo, v);
@@ -122,7 +101,7 @@ std::string svgChart(const CompareSpec& spec, const std::vector<Column>& columns
     }
     const double slot = static_cast<double>(right - left) / static_cast<double>(columns.size());
     for (std::size_t c = 0; c < columns.size(); ++c) {
-      const Describe& d = stats[m][c];
+      const CellSummary& d = stats[m][c];
       const double x0 = left + slot * (static_cast<double>(c) + 0.15), w = slot * 0.7;
       if (std::isfinite(d.mean)) {
         const double y0 = y(std::max(d.mean, 0.0)), y1 = y(std::min(d.mean, 0.0));
@@ -200,7 +179,7 @@ CompareReport compareRuns(const Experiment& e, const CompareSpec& spec,
   CompareReport report;
   std::string& t = report.text;
   // Table 1: per measure and level.
-  std::vector<std::vector<Describe>> stats(spec.measures.size());
+  std::vector<std::vector<CellSummary>> stats(spec.measures.size());
   std::size_t mw = 8;
   for (const std::string& m : spec.measures) mw = std::max(mw, m.size());
   std::vector<std::vector<std::string>> cells(spec.measures.size());
@@ -211,8 +190,8 @@ CompareReport compareRuns(const Experiment& e, const CompareSpec& spec,
       for (double v : col.values[m]) {
         if (!std::isnan(v)) defined.push_back(v);
       }
-      stats[m].push_back(describeSample(defined));
-      const Describe& d = stats[m].back();
+      stats[m].push_back(summarise(defined));
+      const CellSummary& d = stats[m].back();
       cells[m].push_back(fmt::format("{} ({}) [{}, {}]", fixed(d.mean), fixed(d.sd),
                                      fixed(d.ci_low), fixed(d.ci_high)));
       cw = std::max(cw, cells[m].back().size());
@@ -232,7 +211,7 @@ CompareReport compareRuns(const Experiment& e, const CompareSpec& spec,
     Json levels = Json::object();
     for (std::size_t c = 0; c < columns.size(); ++c) {
       line += fmt::format("  {:>{}}", cells[m][c], cw);
-      const Describe& d = stats[m][c];
+      const CellSummary& d = stats[m][c];
       levels[columns[c].label] = {{"n", d.n},
                                   {"mean", num(d.mean)},
                                   {"sd", num(d.sd)},

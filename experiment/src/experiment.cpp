@@ -13,10 +13,6 @@
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 
-#ifndef VEHICLES_VERSION
-#define VEHICLES_VERSION "unknown"
-#endif
-
 namespace vehicles::experiment {
 
 namespace fs = std::filesystem;

@@ -34,26 +34,6 @@ double sdOf(const std::vector<double>& v, double mean) {
 
 }  // namespace
 
-Describe describeSample(const std::vector<double>& values) {
-  Describe d;
-  d.n = values.size();
-  if (d.n == 0) {
-    d.mean = d.sd = d.ci_low = d.ci_high = kNaN;
-    return d;
-  }
-  d.mean = meanOf(values);
-  if (d.n < 2) {
-    d.sd = d.ci_low = d.ci_high = kNaN;
-    return d;
-  }
-  d.sd = sdOf(values, d.mean);
-  const boost::math::students_t t(static_cast<double>(d.n - 1));
-  const double half = boost::math::quantile(t, 0.975) * d.sd / std::sqrt(static_cast<double>(d.n));
-  d.ci_low = d.mean - half;
-  d.ci_high = d.mean + half;
-  return d;
-}
-
 PairedT pairedT(const std::vector<double>& x, const std::vector<double>& y) {
   const std::vector<double> d = differences(x, y);
   PairedT r;

@@ -13,6 +13,32 @@
 
 namespace vehicles::experiment {
 
+std::string escapeXml(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out.push_back(c);
+    }
+  }
+  return out;
+}
+
 namespace {
 
 // Layout, in SVG user units (px at 100% zoom).
@@ -45,32 +71,6 @@ const std::vector<std::string> kPalette = {"#009E73", "#E69F00", "#D55E00", "#00
 
 std::string colour(std::size_t i) { return kPalette[i % kPalette.size()]; }
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out.push_back(c);
-    }
-  }
-  return out;
-}
-
 std::string joined(const std::vector<std::string>& items, const std::string& separator) {
   std::string out;
   for (std::size_t i = 0; i < items.size(); ++i) out += (i ? separator : "") + items[i];
@@ -88,7 +88,7 @@ class Svg {
         "viewBox=\"0 0 {0} {1}\" font-family=\"Helvetica, Arial, sans-serif\" "
         "font-size=\"{2}\">\n",
         n2(width), n2(height), kFontSize);
-    body_ += "<title>" + escape(title) + "</title>\n";
+    body_ += "<title>" + escapeXml(title) + "</title>\n";
     body_ += fmt::format("<rect class=\"background\" width=\"{}\" height=\"{}\" fill=\"white\"/>\n",
                          n2(width), n2(height));
     text(width / 2, kMarginTop / 2 + kTitleSize / 2, title, "middle",
@@ -102,14 +102,14 @@ class Svg {
   void text(double x, double y, const std::string& content, const std::string& anchor,
             const std::string& attributes = "") {
     body_ += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"{}\"{}{}>{}</text>\n", n2(x), n2(y),
-                         anchor, attributes.empty() ? "" : " ", attributes, escape(content));
+                         anchor, attributes.empty() ? "" : " ", attributes, escapeXml(content));
   }
   // A label rotated to read bottom-up, centred on (x, y).
   void verticalText(double x, double y, const std::string& content) {
     body_ += fmt::format(
         "<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" transform=\"rotate(-90 {0} {1})\" "
         "class=\"axis-label\">{2}</text>\n",
-        n2(x), n2(y), escape(content));
+        n2(x), n2(y), escapeXml(content));
   }
   void raw(const std::string& element) { body_ += element; }
   double width() const { return width_; }
@@ -254,9 +254,9 @@ std::string stackedBarsSvg(const CsvTable& runs, const StackedBarsSpec& spec) {
             "<rect class=\"bar\" data-factor=\"{}\" data-level=\"{}\" data-category=\"{}\" "
             "x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" stroke=\"white\">"
             "<title>{}={}: {} {:.1f}% ({} of {})</title></rect>\n",
-            escape(panel.factor), escape(panel.levels[l]), escape(categories[c]), n2(x), n2(y_top),
-            n2(kBarWidth), n2(y(below) - y_top), colour(c), escape(panel.factor),
-            escape(panel.levels[l]), escape(categories[c]), percent, count, total));
+            escapeXml(panel.factor), escapeXml(panel.levels[l]), escapeXml(categories[c]), n2(x),
+            n2(y_top), n2(kBarWidth), n2(y(below) - y_top), colour(c), escapeXml(panel.factor),
+            escapeXml(panel.levels[l]), escapeXml(categories[c]), percent, count, total));
         if (percent >= kMinLabelPercent) {
           svg.text(x + kBarWidth / 2, (y_top + y(below)) / 2 + kFontSize / 3,
                    fmt::format("{:.0f}%", percent), "middle",
@@ -358,8 +358,8 @@ std::string interactionPlotSvg(const CsvTable& runs, const InteractionPlotSpec& 
       const double cx = left + (static_cast<double>(x) + 0.5) * kSlotWidth + offset;
       if (!points.empty()) points.push_back(' ');
       points += fmt::format("{},{}", n2(cx), n2(y(c.mean)));
-      const std::string data =
-          fmt::format("data-series=\"{}\" data-level=\"{}\"", escape(series[s]), escape(xs[x]));
+      const std::string data = fmt::format("data-series=\"{}\" data-level=\"{}\"",
+                                           escapeXml(series[s]), escapeXml(xs[x]));
       if (c.n >= 2) {
         marks += fmt::format(
             "<line class=\"errorbar\" {} x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" "
@@ -375,14 +375,14 @@ std::string interactionPlotSvg(const CsvTable& runs, const InteractionPlotSpec& 
       marks += fmt::format(
           "<circle class=\"point\" {} cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\">"
           "<title>{}={}, {}={}: mean {:.4g}, {:g}% CI [{:.4g}, {:.4g}], n={}</title></circle>\n",
-          data, n2(cx), n2(y(c.mean)), n2(kPointRadius), stroke, escape(spec.lines),
-          escape(series[s]), escape(spec.x), escape(xs[x]), c.mean, kConfidence * kPercent,
+          data, n2(cx), n2(y(c.mean)), n2(kPointRadius), stroke, escapeXml(spec.lines),
+          escapeXml(series[s]), escapeXml(spec.x), escapeXml(xs[x]), c.mean, kConfidence * kPercent,
           c.ci_low, c.ci_high, c.n);
     }
     svg.raw(
         fmt::format("<polyline class=\"series\" data-series=\"{}\" points=\"{}\" fill=\"none\" "
                     "stroke=\"{}\" stroke-width=\"2\"/>\n",
-                    escape(series[s]), points, stroke));
+                    escapeXml(series[s]), points, stroke));
     svg.raw(marks);
   }
 

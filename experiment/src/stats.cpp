@@ -149,29 +149,6 @@ std::string cellLabel(const std::vector<FactorLevels>& factors, std::size_t cell
   return label;
 }
 
-CellSummary summarise(const std::vector<double>& values) {
-  CellSummary s;
-  s.n = values.size();
-  if (s.n == 0) {
-    s.mean = s.sd = s.ci_low = s.ci_high = kNaN;
-    return s;
-  }
-  const double n = static_cast<double>(s.n);
-  s.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
-  if (s.n < 2) {
-    s.sd = s.ci_low = s.ci_high = kNaN;
-    return s;
-  }
-  double squares = 0;
-  for (double v : values) squares += (v - s.mean) * (v - s.mean);
-  s.sd = std::sqrt(squares / (n - 1));
-  const boost::math::students_t_distribution<double> t(n - 1);
-  const double half = boost::math::quantile(t, 0.5 + kConfidence / 2) * s.sd / std::sqrt(n);
-  s.ci_low = s.mean - half;
-  s.ci_high = s.mean + half;
-  return s;
-}
-
 // P(F_{df1,df2} > f), exact at the ends: undefined F gives NaN, an infinite F gives 0.
 double fTail(double f, double df1, double df2) {
   if (std::isnan(f) || std::isnan(df1) || std::isnan(df2)) return kNaN;
@@ -504,6 +481,29 @@ Json termToJson(const ContrastTerm& term) {
 }
 
 }  // namespace
+
+CellSummary summarise(const std::vector<double>& values) {
+  CellSummary s;
+  s.n = values.size();
+  if (s.n == 0) {
+    s.mean = s.sd = s.ci_low = s.ci_high = kNaN;
+    return s;
+  }
+  const double n = static_cast<double>(s.n);
+  s.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
+  if (s.n < 2) {
+    s.sd = s.ci_low = s.ci_high = kNaN;
+    return s;
+  }
+  double squares = 0;
+  for (double v : values) squares += (v - s.mean) * (v - s.mean);
+  s.sd = std::sqrt(squares / (n - 1));
+  const boost::math::students_t_distribution<double> t(n - 1);
+  const double half = boost::math::quantile(t, 0.5 + kConfidence / 2) * s.sd / std::sqrt(n);
+  s.ci_low = s.mean - half;
+  s.ci_high = s.mean + half;
+  return s;
+}
 
 // --- Descriptives ------------------------------------------------------------------------------
 

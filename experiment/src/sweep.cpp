@@ -27,10 +27,6 @@
 #include "vehicles/experiment/stats.h"
 #include "vehicles/experiment/summary.h"
 
-#ifndef VEHICLES_VERSION
-#define VEHICLES_VERSION "unknown"
-#endif
-
 namespace vehicles::experiment {
 
 namespace fs = std::filesystem;
@@ -39,12 +35,6 @@ namespace {
 
 constexpr const char* kJournal = "journal.jsonl";
 constexpr int kJournalFormat = 1;
-
-std::string systemError(const std::string& what, const std::string& path) {
-  std::string m = what;
-  m.append(" ").append(path).append(": ").append(std::strerror(errno));
-  return m;
-}
 
 std::string utcNow() {
   const std::time_t t = std::time(nullptr);
@@ -171,17 +161,7 @@ class JournalWriter {
     }
   }
   void append(const std::string& line) {
-    const char* p = line.data();
-    std::size_t left = line.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd_, p, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw std::runtime_error(systemError("cannot write", path_));
-      }
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
+    writeAll(fd_, line, path_);
     const auto now = std::chrono::steady_clock::now();
     if (now - last_sync_ > std::chrono::seconds(1)) {
       if (::fdatasync(fd_) != 0) throw std::runtime_error(systemError("cannot sync", path_));

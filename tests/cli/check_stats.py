@@ -19,18 +19,8 @@ SVG = "{http://www.w3.org/2000/svg}"
 RELATIVE = 1e-6
 
 
-def run(args):
-    return subprocess.run(args, capture_output=True, text=True)
-
-
-def fail(message):
-    print("FAIL:", message)
-    sys.exit(1)
-
-
-def expect(condition, message):
-    if not condition:
-        fail(message)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from check_cli import expect, fail, run  # noqa: E402  (the shared helpers)
 
 
 def data(opts, name):

@@ -11,6 +11,7 @@
 
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/paired.h"
+#include "vehicles/experiment/stats.h"
 #include "vehicles/experiment/sweep.h"
 #include "vehicles/sim/builtins.h"
 #include "vehicles/sim/observers.h"
@@ -96,16 +97,16 @@ TEST_CASE("Wilcoxon signed-rank: zeros dropped, ties averaged, normal approximat
   CHECK(bonferroni(0.5, 3) == 1.0);
 }
 
-TEST_CASE("describeSample: mean, SD and the t interval", "[compare]") {
-  const Describe d = describeSample({1, 2, 3, 4, 5});
+TEST_CASE("summarise: mean, SD and the t interval", "[compare]") {
+  const CellSummary d = summarise({1, 2, 3, 4, 5});
   CHECK(d.mean == 3);
   CHECK_THAT(d.sd, WithinRel(std::sqrt(2.5), 1e-15));
   // t(0.975, 4) = 2.7764451051977987.
   const double half = 2.7764451051977987 * std::sqrt(2.5) / std::sqrt(5.0);
   CHECK_THAT(d.ci_low, WithinRel(3 - half, 1e-12));
   CHECK_THAT(d.ci_high, WithinRel(3 + half, 1e-12));
-  CHECK(std::isnan(describeSample({1}).sd));
-  CHECK(std::isnan(describeSample({}).mean));
+  CHECK(std::isnan(summarise({1}).sd));
+  CHECK(std::isnan(summarise({}).mean));
 }
 
 TEST_CASE("compare: an arbiter compared with itself gives zero differences and p = 1",

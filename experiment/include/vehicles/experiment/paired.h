@@ -1,5 +1,6 @@
 // Paired comparisons of two conditions measured on the same units (worlds): the paired t test
-// and the Wilcoxon signed-rank test, two-sided, plus the mean and its t-based 95% interval.
+// and the Wilcoxon signed-rank test, two-sided. (Means with their t-based 95% intervals:
+// summarise() in stats.h.)
 //
 // Conventions (documented because tests pin them):
 // - The differences are d_i = x_i - y_i; pairs where either value is undefined are dropped by
@@ -20,14 +21,6 @@
 #include <vector>
 
 namespace vehicles::experiment {
-
-// Mean, SD (n - 1) and the 95% confidence interval of the mean (mean -+ t(0.975, n-1) SD/sqrt n).
-// NaN where undefined (mean for n = 0; SD and interval for n < 2).
-struct Describe {
-  std::size_t n = 0;
-  double mean = 0.0, sd = 0.0, ci_low = 0.0, ci_high = 0.0;
-};
-Describe describeSample(const std::vector<double>& values);
 
 struct PairedT {
   std::size_t n = 0;

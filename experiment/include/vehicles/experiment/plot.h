@@ -78,4 +78,7 @@ std::string figureFileName(const InteractionPlotSpec& spec);
 std::vector<std::string> writeFigures(const CsvTable& runs, const FigureSet& set,
                                       const std::string& dir);
 
+// Text made safe for SVG/XML content and attribute values (& < > " ' escaped).
+std::string escapeXml(const std::string& text);
+
 }  // namespace vehicles::experiment

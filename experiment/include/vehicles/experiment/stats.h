@@ -56,6 +56,8 @@ struct CellSummary {
   std::size_t n = 0;
   double mean = 0, sd = 0, ci_low = 0, ci_high = 0;
 };
+// The summary of one sample (levels left empty): n, mean, SD and the kConfidence CI.
+CellSummary summarise(const std::vector<double>& values);
 
 // Descriptives of a dependent variable in every cell of some factors.
 struct Descriptives {
