@@ -6,47 +6,62 @@
 namespace vehicles {
 
 namespace {
-// The SplitMix64 finaliser (Steele, Lea and Flood, 2014): a bijective 64-bit mixer.
-constexpr std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+
+// The ziggurat: 256 layers of equal area v under f(x) = exp(-x^2 / 2) for x >= 0. Layer i >= 1
+// is the rectangle [0, x[i]] x [f(x[i]), f(x[i + 1])], with x[1] = r > x[2] > ... > x[256] = 0;
+// layer 0 is [0, r] x [0, f(r)] plus the tail beyond r, drawn as a rectangle of width
+// x[0] = v / f(r). r is the value for which the layers close at x = 0.
+struct Ziggurat {
+  static constexpr double r = 3.6541528853610088;
+  double x[257];
+  double f[257];
+
+  Ziggurat() {
+    const double fr = std::exp(-0.5 * r * r);
+    // Each layer's area: the base rectangle plus the tail's integral.
+    const double v = r * fr + std::sqrt(std::numbers::pi / 2) * std::erfc(r / std::numbers::sqrt2);
+    x[0] = v / fr;
+    f[0] = 0.0;
+    x[1] = r;
+    f[1] = fr;
+    for (int i = 1; i < 255; ++i) {
+      x[i + 1] = std::sqrt(-2.0 * std::log(v / x[i] + f[i]));
+      f[i + 1] = std::exp(-0.5 * x[i + 1] * x[i + 1]);
+    }
+    x[256] = 0.0;
+    f[256] = 1.0;
+  }
+};
+
+const Ziggurat& ziggurat() {
+  static const Ziggurat z;
+  return z;
 }
-constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ull;
+
 }  // namespace
 
-RandomStream::RandomStream(std::uint64_t seed, std::uint64_t robot, std::uint64_t tick,
-                           std::uint64_t purpose) {
-  // Chain the key parts through the mixer so that nearby keys give unrelated streams.
-  std::uint64_t k = mix64(seed + kGolden);
-  k = mix64(k ^ (robot + 2 * kGolden));
-  k = mix64(k ^ (tick + 3 * kGolden));
-  key_ = mix64(k ^ purpose);
-}
-
-std::uint64_t RandomStream::nextU64() {
-  // Counter-based: draw n is mix(key + n * golden), hashed twice for good avalanche.
-  const std::uint64_t n = counter_++;
-  return mix64(mix64(key_ + (n + 1) * kGolden) ^ key_);
-}
-
-double RandomStream::uniform() { return static_cast<double>(nextU64() >> 11) * 0x1.0p-53; }
-
-double RandomStream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-
 double RandomStream::normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
+  const Ziggurat& z = ziggurat();
+  for (;;) {
+    // Bits 0-7 pick the layer, bit 8 the sign and bits 11-63 the abscissa.
+    const std::uint64_t u = nextU64();
+    const int i = static_cast<int>(u & 0xff);
+    const bool negative = (u & 0x100) != 0;
+    const double x = static_cast<double>(u >> 11) * 0x1.0p-53 * z.x[i];
+    if (x < z.x[i + 1]) return negative ? -x : x;  // under the next layer: under the curve
+    if (i == 0) {
+      // The tail beyond r: x = r + a with a exponential of rate r, accepted with probability
+      // exp(-a^2 / 2).
+      for (;;) {
+        const double a = -std::log(1.0 - uniform()) / Ziggurat::r;
+        const double b = -std::log(1.0 - uniform());
+        if (b + b >= a * a) return negative ? -(Ziggurat::r + a) : Ziggurat::r + a;
+      }
+    }
+    // A wedge: accept the point (x, y) when it lies under the curve, else draw again.
+    const double y = z.f[i] + uniform() * (z.f[i + 1] - z.f[i]);
+    if (y < std::exp(-0.5 * x * x)) return negative ? -x : x;
   }
-  // Box-Muller on (0, 1] x [0, 1): one pair of uniforms gives two independent normals.
-  const double u1 = 1.0 - uniform();
-  const double u2 = uniform();
-  const double radius = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 2.0 * std::numbers::pi * u2;
-  spare_ = radius * std::sin(angle);
-  has_spare_ = true;
-  return radius * std::cos(angle);
 }
 
 }  // namespace vehicles

@@ -234,5 +234,5 @@ TEST_CASE("golden hash: 10^4 steps give the committed poses with 1 and 2 threads
   const std::uint64_t two = goldenRun(2);
   CHECK(one == two);
   // Committed value; it changes only when the simulation's results change on purpose.
-  CHECK(one == 0x737f33d3d5c57a98ull);
+  CHECK(one == 0x945cbf426975e26eull);
 }
