@@ -10,20 +10,6 @@ namespace vehicles::sim {
 
 using detail::kInf;
 
-LookupTable::Sample LookupTable::at(double x) const {
-  if (x <= input.front()) return {value.front(), noise.front()};
-  if (x >= input.back()) return {value.back(), noise.back()};
-  const auto hi =
-      static_cast<std::size_t>(std::upper_bound(input.begin(), input.end(), x) - input.begin());
-  const std::size_t lo = hi - 1;
-  const double t = (x - input[lo]) / (input[hi] - input[lo]);
-  return {value[lo] + t * (value[hi] - value[lo]), noise[lo] + t * (noise[hi] - noise[lo])};
-}
-
-double SensorGroupModel::normalise(double raw) const {
-  return std::clamp((raw - raw_none) / (raw_full - raw_none), 0.0, 1.0);
-}
-
 const SensorGroupModel* RobotModel::group(const std::string& name) const {
   for (const auto& g : groups) {
     if (g.name == name) return &g;

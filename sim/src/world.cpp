@@ -282,9 +282,6 @@ struct World::Impl {
   double max_reach_m = 0.0;   // sensor offset + ray length, over all robots
   std::unique_ptr<ThreadPool> pool;
   std::vector<BoxFrame> frames;  // def.boxes with precomputed orientation
-  // Boxes inflated by the largest sensor offset, so that one grid walk along the segment from a
-  // robot's centre to a light finds every box that may occlude any of its sensors.
-  Grid occluder_grid;
   double max_sensor_offset_m = 0.0;
   // Per-model constants of each sensor group: sensor axes, tilt and noise-stream purpose.
   struct GroupConstants {
@@ -297,29 +294,99 @@ struct World::Impl {
   std::vector<const std::vector<GroupConstants>*> robot_constants;
   std::vector<std::vector<SensorGroup*>> robot_groups;  // percept groups in model order
 
-  void buildOccluderGrid() {
-    occluder_grid.setup(def.width_m, def.height_m, box_grid.cell_m);
-    const double pad = max_sensor_offset_m + 1e-9;
-    occluder_grid.fill(def.boxes.size(),
-                       [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
-                         boxBounds(def.boxes[i], x0, y0, x1, y1);
-                         x0 -= pad;
-                         y0 -= pad;
-                         x1 += pad;
-                         y1 += pad;
-                       });
+  // Boxes that may occlude a light, by direction from it. Every box whose bounding circle,
+  // inflated by the largest sensor offset (radius R), meets a ray from the light is listed in
+  // the angular bins the circle spans, nearest first, with the distance from the light at which
+  // the ray may first meet it. A sensor within that offset of a robot's centre p can only be
+  // cut off from the light by a box whose circle the segment from the light to p crosses: such
+  // a box is listed in p's bin at a distance below |p - light|. Bins are of the pseudo-angle
+  // (monotone in the angle, no atan2), one bin of slack on either side.
+  struct LightIndex {
+    static constexpr int kBins = 1024;
+    struct Entry {
+      double min_d;   // lower bound of the distance from the light to the circle
+      double cx, cy;  // circle centre
+      double r2;      // squared radius
+      std::uint32_t box;
+    };
+    double x = 0.0, y = 0.0;
+    std::vector<std::uint32_t> start;  // per bin, into entries; size kBins + 1
+    std::vector<Entry> entries;
+
+    // Direction (dx, dy) to [0, 4): the pseudo-angle, as atan2 from 0 to 2 pi.
+    static double pseudoAngle(double dx, double dy) {
+      if (dx == 0.0 && dy == 0.0) return 0.0;
+      if (dy >= 0.0) return dx >= 0.0 ? dy / (dx + dy) : 1.0 - dx / (dy - dx);
+      return dx < 0.0 ? 2.0 - dy / (-dx - dy) : 3.0 + dx / (dx - dy);
+    }
+    static int binOf(double pa) {
+      return std::clamp(static_cast<int>(pa * (kBins / 4.0)), 0, kBins - 1);
+    }
+    int bin(double px, double py) const { return binOf(pseudoAngle(px - x, py - y)); }
+  };
+
+  std::vector<LightIndex> light_index;  // per light
+
+  void buildLightIndex() {
+    light_index.clear();
+    for (const Light& light : def.lights) {
+      LightIndex li;
+      li.x = light.x_m;
+      li.y = light.y_m;
+      std::vector<std::vector<LightIndex::Entry>> bins(LightIndex::kBins);
+      for (std::size_t k = 0; k < def.boxes.size(); ++k) {
+        const Box& b = def.boxes[k];
+        const double r =
+            (0.5 * std::hypot(b.size_x_m, b.size_y_m) + max_sensor_offset_m) * (1 + 1e-9) + 1e-9;
+        const double wx = b.x_m - li.x, wy = b.y_m - li.y;
+        const double d = std::hypot(wx, wy);
+        LightIndex::Entry e{0.0, b.x_m, b.y_m, r * r, static_cast<std::uint32_t>(k)};
+        if (d <= r * (1 + 1e-9)) {  // about the light: every direction
+          for (auto& bin : bins) bin.push_back(e);
+          continue;
+        }
+        e.min_d = std::max(0.0, (d - r) * (1 - 1e-12) - 1e-12);
+        // The tangent directions, the circle's angular extent seen from the light.
+        const double sin_a = r / d, cos_a = std::sqrt(1 - sin_a * sin_a);
+        const double ux = wx / d, uy = wy / d;
+        const double lo = LightIndex::pseudoAngle(ux * cos_a + uy * sin_a, uy * cos_a - ux * sin_a);
+        const double hi = LightIndex::pseudoAngle(ux * cos_a - uy * sin_a, uy * cos_a + ux * sin_a);
+        const int b0 = LightIndex::binOf(lo) - 1;
+        int b1 = LightIndex::binOf(hi) + 1;
+        if (hi < lo) b1 += LightIndex::kBins;  // across the pseudo-angle's zero
+        for (int bi = b0; bi <= b1; ++bi) {
+          bins[static_cast<std::size_t>((bi + LightIndex::kBins) % LightIndex::kBins)].push_back(e);
+        }
+      }
+      li.start.assign(1, 0);
+      for (auto& bin : bins) {
+        std::stable_sort(bin.begin(), bin.end(),
+                         [](const auto& p, const auto& q) { return p.min_d < q.min_d; });
+        li.entries.insert(li.entries.end(), bin.begin(), bin.end());
+        li.start.push_back(static_cast<std::uint32_t>(li.entries.size()));
+      }
+      light_index.push_back(std::move(li));
+    }
   }
 
-  // Boxes whose inflated bounds meet the segment, in grid-walk order (may repeat).
-  void occluderCandidates(double x0, double y0, double x1, double y1,
+  // Boxes that may occlude light `l` from any sensor of a robot centred at (x, y), appended to
+  // out (nearest to the light first).
+  void occluderCandidates(std::size_t l, double x, double y,
                           std::vector<std::uint32_t>& out) const {
-    out.clear();
-    walk(occluder_grid, x0, y0, x1, y1, [&](std::size_t cell) {
-      for (std::uint32_t k = occluder_grid.start[cell]; k < occluder_grid.start[cell + 1]; ++k) {
-        out.push_back(occluder_grid.items[k]);
-      }
-      return false;
-    });
+    const LightIndex& li = light_index[l];
+    const double vx = x - li.x, vy = y - li.y;
+    const double d2 = vx * vx + vy * vy;
+    const double d = std::sqrt(d2);
+    const int bin = li.bin(x, y);
+    for (std::uint32_t k = li.start[bin]; k < li.start[bin + 1]; ++k) {
+      const LightIndex::Entry& e = li.entries[k];
+      if (e.min_d > d) break;
+      // Does the segment from the light to (x, y) come within the circle's radius?
+      const double wx = e.cx - li.x, wy = e.cy - li.y;
+      const double t = d2 > 0 ? std::clamp((wx * vx + wy * vy) / d2, 0.0, 1.0) : 0.0;
+      const double ex = wx - t * vx, ey = wy - t * vy;
+      if (ex * ex + ey * ey <= e.r2) out.push_back(e.box);
+    }
   }
 
   // Visits the grid cells the segment crosses (Amanatides and Woo) until f returns true.
@@ -461,11 +528,42 @@ struct World::Impl {
 
   // --- phase 2: sensing one robot from the frozen snapshot -------------------------------
 
-  // Boxes that may occlude a robot's light sensors: for light l, boxes[end[l-1] .. end[l]).
-  struct Occluders {
-    std::vector<std::uint32_t> boxes, found;
+  // Per-thread scratch of senseRobot, reused so that sensing allocates nothing.
+  struct Disc {
+    double x, y, r, top;
+  };
+  struct SenseScratch {
+    // What a robot's proximity rays may hit: boxes (by index) and the other robots.
+    std::vector<std::uint32_t> boxes;
+    std::vector<Disc> discs;
+    // Boxes that may occlude a light from the robot: for light l, occluders[end[l-1] .. end[l]).
+    std::vector<std::uint32_t> occluders;
     std::vector<std::size_t> end;
   };
+
+  // castRayDir against the walls and the given boxes and discs only.
+  double castRayLocal(double x, double y, double dx, double dy, double max_m, double z, double rise,
+                      const SenseScratch& near) const {
+    auto above = [&](double t, double top) { return z + t * rise <= top; };
+    double best = max_m;
+    double exit = std::numeric_limits<double>::infinity();
+    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
+    if (dx < 0) exit = std::min(exit, -x / dx);
+    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
+    if (dy < 0) exit = std::min(exit, -y / dy);
+    exit = std::max(exit, 0.0);
+    if (exit < best && above(exit, def.wall_height_m)) best = exit;
+    for (std::uint32_t k : near.boxes) {
+      const BoxFrame& b = frames[k];
+      const double t = rayBox(x, y, dx, dy, b);
+      if (t < best && above(t, b.top)) best = t;
+    }
+    for (const Disc& d : near.discs) {
+      const double t = rayDisc(x, y, dx, dy, d.x, d.y, d.r);
+      if (t < best && above(t, d.top)) best = t;
+    }
+    return best;
+  }
 
   void senseRobot(std::size_t i) {
     RobotState& r = robots[i];
@@ -477,22 +575,39 @@ struct World::Impl {
     const double c = std::cos(r.pose.yaw_rad), s = std::sin(r.pose.yaw_rad);
     const auto& groups = r.model->groups;
     const auto& consts = *robot_constants[i];
-    thread_local Occluders occluders;  // reused, so that sensing allocates nothing
-    bool occluders_ready = false;
+    thread_local SenseScratch near;
+    bool near_ready = false, occluders_ready = false;
     for (std::size_t gi = 0; gi < groups.size(); ++gi) {
       const SensorGroupModel& g = groups[gi];
       const GroupConstants& k = consts[gi];
       SensorGroup& out = *robot_groups[i][gi];
       RandomStream noise(def.seed, i, tick, k.purpose);
+      if (g.kind == SensorKind::Proximity && !near_ready) {
+        // Every box and robot any ray may reach: within the largest sensor offset plus ray
+        // length of the centre (the same hits as a grid query per ray, in one query).
+        near.boxes.clear();
+        near.discs.clear();
+        const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
+        const double x = r.pose.x_m, y = r.pose.y_m;
+        box_grid.query(x - reach, y - reach, x + reach, y + reach, [&](std::uint32_t b) {
+          if (std::find(near.boxes.begin(), near.boxes.end(), b) == near.boxes.end()) {
+            near.boxes.push_back(b);
+          }
+        });
+        const double rreach = reach + max_radius_m;
+        robot_grid.query(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t j) {
+          if (j == i) return;
+          const RobotState& o = robots[j];
+          near.discs.push_back({o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m});
+        });
+        near_ready = true;
+      }
       if (g.kind == SensorKind::Light && g.occlusion && !occluders_ready) {
-        // One grid walk per light from the robot's centre finds every possible occluder.
-        occluders.boxes.clear();
-        occluders.end.clear();
-        for (const Light& light : def.lights) {
-          occluderCandidates(r.pose.x_m, r.pose.y_m, light.x_m, light.y_m, occluders.found);
-          occluders.boxes.insert(occluders.boxes.end(), occluders.found.begin(),
-                                 occluders.found.end());
-          occluders.end.push_back(occluders.boxes.size());
+        near.occluders.clear();
+        near.end.clear();
+        for (std::size_t l = 0; l < def.lights.size(); ++l) {
+          occluderCandidates(l, r.pose.x_m, r.pose.y_m, near.occluders);
+          near.end.push_back(near.occluders.size());
         }
         occluders_ready = true;
       }
@@ -506,11 +621,11 @@ struct World::Impl {
         double stimulus;
         if (g.kind == SensorKind::Proximity) {
           // Slant distance along the tilted ray; a miss reads the ray's full length.
-          const double h = castRayDir(x, y, ax, ay, g.rayLength_m() * k.cos_elevation, sp.z_m,
-                                      k.tan_elevation, static_cast<int>(i));
+          const double h = castRayLocal(x, y, ax, ay, g.rayLength_m() * k.cos_elevation, sp.z_m,
+                                        k.tan_elevation, near);
           stimulus = std::min(h / k.cos_elevation, g.rayLength_m());
         } else {
-          stimulus = irradiance(x, y, sp.z_m, ax, ay, g.occlusion ? &occluders : nullptr);
+          stimulus = irradiance(x, y, sp.z_m, ax, ay, g.occlusion ? &near : nullptr);
         }
         const LookupTable::Sample t = g.table.at(stimulus);
         double raw = t.value;
@@ -523,10 +638,10 @@ struct World::Impl {
   }
 
   // Irradiance at a sensor with axis (nx, ny): ambient_irradiance plus, over lights,
-  // att * (ambient + intensity * max(0, N.L)); boxes among `occluders` (null: no occlusion)
-  // that cross the segment to a light remove its direct term.
+  // att * (ambient + intensity * max(0, N.L)); boxes among the robot's occluder candidates
+  // (null: no occlusion) that cross the segment to a light remove its direct term.
   double irradiance(double x, double y, double z, double nx, double ny,
-                    const Occluders* occluders) const {
+                    const SenseScratch* occluders) const {
     double e = def.ambient_irradiance;
     for (std::size_t li = 0; li < def.lights.size(); ++li) {
       const Light& light = def.lights[li];
@@ -539,7 +654,7 @@ struct World::Impl {
       if (direct > 0 && occluders && dh > 0) {
         const std::size_t begin = li ? occluders->end[li - 1] : 0;
         for (std::size_t k = begin; k < occluders->end[li]; ++k) {
-          if (rayBox(x, y, lx / dh, ly / dh, frames[occluders->boxes[k]]) <= dh) {
+          if (rayBox(x, y, lx / dh, ly / dh, frames[occluders->occluders[k]]) <= dh) {
             direct = 0.0;
             break;
           }
@@ -719,7 +834,7 @@ World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
                          boxBounds(impl_->def.boxes[i], x0, y0, x1, y1);
                        });
   for (const Box& b : impl_->def.boxes) impl_->frames.push_back(frameOf(b));
-  impl_->buildOccluderGrid();
+  impl_->buildLightIndex();
   impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, 0.2);
   impl_->rebuildRobotGrid();
 }
@@ -787,7 +902,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       }
     }
   }
-  if (s.max_sensor_offset_m > offset_before) s.buildOccluderGrid();
+  if (s.max_sensor_offset_m > offset_before) s.buildLightIndex();
   s.robot_grid.setup(s.def.width_m, s.def.height_m,
                      std::max(2 * s.max_radius_m, s.max_reach_m + s.max_radius_m));
   s.rebuildRobotGrid();

@@ -3,6 +3,7 @@
 // e-puck is configs/robots/epuck.json.
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,7 +24,15 @@ struct LookupTable {
     double value;
     double sigma;
   };
-  Sample at(double x) const;
+  Sample at(double x) const {
+    if (x <= input.front()) return {value.front(), noise.front()};
+    if (x >= input.back()) return {value.back(), noise.back()};
+    const auto hi =
+        static_cast<std::size_t>(std::upper_bound(input.begin(), input.end(), x) - input.begin());
+    const std::size_t lo = hi - 1;
+    const double t = (x - input[lo]) / (input[hi] - input[lo]);
+    return {value[lo] + t * (value[hi] - value[lo]), noise[lo] + t * (noise[hi] - noise[lo])};
+  }
 };
 
 enum class SensorKind { Proximity, Light };
@@ -51,7 +60,9 @@ struct SensorGroupModel {
 
   double rayLength_m() const { return table.input.back(); }
   // (raw - raw_none) / (raw_full - raw_none), clamped to [0, 1].
-  double normalise(double raw) const;
+  double normalise(double raw) const {
+    return std::clamp((raw - raw_none) / (raw_full - raw_none), 0.0, 1.0);
+  }
 };
 
 struct RadioModel {
