@@ -742,27 +742,70 @@ struct World::Impl {
   // collide(): what each robot first touched this step (Event::other codes), or kNothing.
   static constexpr int kNothing = std::numeric_limits<int>::min();
   std::vector<int> touched;
-  std::vector<char> touching;  // collide(): whether it touched anything
-  std::vector<int> senders;    // deliver(): robots with messages to send
+  std::vector<char> touching;                     // collide(): whether it touched anything
+  std::vector<char> settled, marked, moved_flag;  // collide(): see there
+  std::vector<std::uint32_t> active;
+  std::vector<int> senders;  // deliver(): robots with messages to send
 
   void collide() {
     const std::size_t n = robots.size();
     touched.assign(n, kNothing);
     touching.assign(n, 0);
     // Passes of static push-out and pairwise separation; a pass that moves nobody proves the
-    // state clear, so the check below can be skipped.
+    // state clear, so the check below can be skipped. Work that provably changes nothing is
+    // skipped, so that the poses are those of doing every push-out and pair test each pass:
+    // - A robot whose last static push-out left its pose unchanged, and which nothing has
+    //   moved since, is settled: pushing it out again gives the same result.
+    // - A pair whose two poses are unchanged since the previous pass's pair tests began was
+    //   tested there with those poses and found apart (a push would have changed them), so it
+    //   is apart now. After pass 0 only robots near a robot moved since then (`active`) are
+    //   marked for their pair tests; a robot pushed during the tests marks itself and its
+    //   neighbours at once, for the pairs still to come.
+    // A pass that changes no pose is a fixed point: no pair overlaps and no push-out is larger
+    // than rounding, so it is clear.
+    settled.assign(n, 0);
+    marked.assign(n, 1);
+    moved_flag.assign(n, 0);
+    active.clear();
     bool clear = false;
+    const double near_m = 2 * max_radius_m * (1 + 1e-9) + 1e-9;
+    auto markAround = [&](std::size_t k) {
+      marked[k] = 1;
+      const Pose& q = robots[k].pose;
+      robot_grid.query(q.x_m - near_m, q.y_m - near_m, q.x_m + near_m, q.y_m + near_m,
+                       [&](std::uint32_t j) { marked[j] = 1; });
+    };
+    auto noteMoved = [&](std::size_t k) {
+      if (!moved_flag[k]) {
+        moved_flag[k] = 1;
+        active.push_back(static_cast<std::uint32_t>(k));
+      }
+    };
     for (int pass = 0; pass < 8 && !clear; ++pass) {
       bool pushed = false, moved = false;
       for (std::size_t i = 0; i < n; ++i) {
+        if (settled[i]) continue;
+        const Pose before = robots[i].pose;
         if (const int t = resolveStatic(robots[i])) {
           if (touched[i] == kNothing) touched[i] = t;
           touching[i] = 1;
+        }
+        settled[i] = robots[i].pose == before;
+        if (!settled[i]) {
           moved = true;
+          noteMoved(i);
         }
       }
       rebuildRobotGrid();
+      if (pass > 0) {
+        // active: moved since the previous pass's pair tests began (the grid is current).
+        std::fill(marked.begin(), marked.end(), 0);
+        for (std::uint32_t k : active) markAround(k);
+      }
+      for (std::uint32_t k : active) moved_flag[k] = 0;
+      active.clear();
       for (std::size_t i = 0; i < n; ++i) {
+        if (!marked[i]) continue;
         RobotState& a = robots[i];
         const double reach = a.model->body_radius_m + max_radius_m;
         robot_grid.query(a.pose.x_m - reach, a.pose.y_m - reach, a.pose.x_m + reach,
@@ -783,6 +826,10 @@ struct World::Impl {
                            a.pose.y_m -= dy / d * push;
                            b.pose.x_m += dx / d * push;
                            b.pose.y_m += dy / d * push;
+                           settled[i] = settled[j] = 0;
+                           noteMoved(i);
+                           noteMoved(j);
+                           markAround(j);  // for the pairs (i', j), i < i' < j, and (j, k)
                            if (touched[i] == kNothing) touched[i] = static_cast<int>(j);
                            if (touched[j] == kNothing) touched[j] = static_cast<int>(i);
                            touching[i] = touching[j] = 1;
