@@ -27,6 +27,22 @@ constexpr std::uint64_t mix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ull;
+
+// The ziggurat of RandomStream::normal(): 256 layers of equal area v under f(x) = exp(-x^2 / 2)
+// for x >= 0. Layer i >= 1 is the rectangle [0, x[i]] x [f(x[i]), f(x[i + 1])], with
+// x[1] = r > x[2] > ... > x[256] = 0; layer 0 is [0, r] x [0, f(r)] plus the tail beyond r,
+// drawn as a rectangle of width x[0] = v / f(r). r is the value for which the layers close at
+// x = 0.
+struct Ziggurat {
+  static constexpr double r = 3.6541528853610088;
+  double x[257];
+  double f[257];
+  Ziggurat();  // random.cpp
+};
+inline const Ziggurat& ziggurat() {
+  static const Ziggurat z;
+  return z;
+}
 }  // namespace detail
 
 class RandomStream {
@@ -48,7 +64,15 @@ class RandomStream {
   // Standard normal by the ziggurat method (Marsaglia and Tsang, 2000) with 256 layers: one
   // draw almost always (about 99%); a rejected point draws again, the tail beyond 3.65 by
   // Marsaglia's exponential method. Exact up to rounding.
-  double normal();
+  double normal() {
+    // Bits 0-7 pick the layer, bit 8 the sign and bits 11-63 the abscissa.
+    const std::uint64_t u = nextU64();
+    const detail::Ziggurat& z = detail::ziggurat();
+    const unsigned i = static_cast<unsigned>(u & 0xff);
+    const double x = static_cast<double>(u >> 11) * 0x1.0p-53 * z.x[i];
+    if (x < z.x[i + 1]) return (u & 0x100) ? -x : x;  // under the next layer: under the curve
+    return normalBeyond(u, x);
+  }
 
  private:
   static constexpr std::uint64_t makeKey(std::uint64_t seed, std::uint64_t robot,
@@ -59,6 +83,10 @@ class RandomStream {
     k = detail::mix64(k ^ (tick + 3 * detail::kGolden));
     return detail::mix64(k ^ purpose);
   }
+
+  // normal() for a first draw outside the layer's inner rectangle: the wedge or the tail, and
+  // further draws while rejected.
+  double normalBeyond(std::uint64_t u, double x);
 
   std::uint64_t key_;
   std::uint64_t counter_ = 0;
