@@ -205,8 +205,10 @@ struct Grid {
     start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
     count.assign(static_cast<std::size_t>(nx) * ny, 0);
   }
-  int cx(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell_m)), 0, nx - 1); }
-  int cy(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell_m)), 0, ny - 1); }
+  // The cell column / row of a coordinate, clamped to the grid. Truncation toward zero equals
+  // floor here: the two differ only for negative quotients, which clamp to 0 either way.
+  int cx(double x) const { return std::clamp(static_cast<int>(x / cell_m), 0, nx - 1); }
+  int cy(double y) const { return std::clamp(static_cast<int>(y / cell_m), 0, ny - 1); }
   std::size_t cell(int x, int y) const { return static_cast<std::size_t>(y) * nx + x; }
 
   // Fills the grid from items given as AABBs (each item lands in every cell it overlaps).
@@ -248,8 +250,9 @@ struct Grid {
   // Calls f(item) for items of the cells overlapping [x0, x1] x [y0, y1] (items may repeat).
   template <class F>
   void query(double x0, double y0, double x1, double y1, F f) const {
-    for (int y = cy(y0); y <= cy(y1); ++y) {
-      for (int x = cx(x0); x <= cx(x1); ++x) {
+    const int xa = cx(x0), xb = cx(x1), ya = cy(y0), yb = cy(y1);
+    for (int y = ya; y <= yb; ++y) {
+      for (int x = xa; x <= xb; ++x) {
         const std::size_t c = cell(x, y);
         for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(items[k]);
       }
