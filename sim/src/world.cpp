@@ -1,6 +1,7 @@
 #include "vehicles/sim/world.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <condition_variable>
 #include <functional>
@@ -539,6 +540,7 @@ struct World::Impl {
     // What a robot's proximity rays may hit: boxes (by index) and the other robots.
     std::vector<std::uint32_t> boxes;
     std::vector<Disc> discs;
+    bool walls = true;  // whether a wall is within reach (else no ray can reach one)
     // Boxes that may occlude a light from the robot: for light l, occluders[end[l-1] .. end[l]).
     std::vector<std::uint32_t> occluders;
     std::vector<std::size_t> end;
@@ -549,13 +551,15 @@ struct World::Impl {
                       const SenseScratch& near) const {
     auto above = [&](double t, double top) { return z + t * rise <= top; };
     double best = max_m;
-    double exit = std::numeric_limits<double>::infinity();
-    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
-    if (dx < 0) exit = std::min(exit, -x / dx);
-    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
-    if (dy < 0) exit = std::min(exit, -y / dy);
-    exit = std::max(exit, 0.0);
-    if (exit < best && above(exit, def.wall_height_m)) best = exit;
+    if (near.walls) {
+      double exit = std::numeric_limits<double>::infinity();
+      if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
+      if (dx < 0) exit = std::min(exit, -x / dx);
+      if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
+      if (dy < 0) exit = std::min(exit, -y / dy);
+      exit = std::max(exit, 0.0);
+      if (exit < best && above(exit, def.wall_height_m)) best = exit;
+    }
     for (std::uint32_t k : near.boxes) {
       const BoxFrame& b = frames[k];
       const double t = rayBox(x, y, dx, dy, b);
@@ -575,7 +579,8 @@ struct World::Impl {
     p.tick = tick;
     p.robot_id = static_cast<int>(i);
     p.seed = def.seed;
-    const double c = std::cos(r.pose.yaw_rad), s = std::sin(r.pose.yaw_rad);
+    double c, s;
+    trigOf(i, r.pose.yaw_rad, c, s);
     const auto& groups = r.model->groups;
     const auto& consts = *robot_constants[i];
     thread_local SenseScratch near;
@@ -592,6 +597,8 @@ struct World::Impl {
         near.discs.clear();
         const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
         const double x = r.pose.x_m, y = r.pose.y_m;
+        near.walls = !(x - reach > 0 && x + reach < def.width_m && y - reach > 0 &&
+                       y + reach < def.height_m);
         box_grid.query(x - reach, y - reach, x + reach, y + reach, [&](std::uint32_t b) {
           if (std::find(near.boxes.begin(), near.boxes.end(), b) == near.boxes.end()) {
             near.boxes.push_back(b);
@@ -669,7 +676,26 @@ struct World::Impl {
   }
 
   // --- phase 4: kinematics --------------------------------------------------------------
-  void integrate(RobotState& r) {
+  // cos and sin of a robot's yaw, kept per robot and computed again only when the yaw's bits
+  // change: the same values as calling std::cos and std::sin every time. Sensing and the
+  // first integration sub-step read the same yaw; so does the next tick's sensing when the
+  // wrap leaves the yaw unchanged.
+  struct YawTrig {
+    std::uint64_t yaw_bits = 0;
+    double c = 1.0, s = 0.0;  // of yaw 0
+  };
+  std::vector<YawTrig> trig;
+
+  void trigOf(std::size_t i, double yaw, double& c, double& s) {
+    YawTrig& t = trig[i];
+    const std::uint64_t bits = std::bit_cast<std::uint64_t>(yaw);
+    if (t.yaw_bits != bits) t = {bits, std::cos(yaw), std::sin(yaw)};
+    c = t.c;
+    s = t.s;
+  }
+
+  void integrate(std::size_t i) {
+    RobotState& r = robots[i];
     const RobotModel& m = *r.model;
     const double wl = std::clamp(r.command.left, -1.0, 1.0) * m.max_wheel_speed_rad_s;
     const double wr = std::clamp(r.command.right, -1.0, 1.0) * m.max_wheel_speed_rad_s;
@@ -681,14 +707,18 @@ struct World::Impl {
     const double h = def.dt_s / steps;
     for (int k = 0; k < steps; ++k) {
       Pose& p = r.pose;
+      double c0, s0;
+      trigOf(i, p.yaw_rad, c0, s0);
       if (std::abs(w) < 1e-12) {
-        p.x_m += v * h * std::cos(p.yaw_rad);
-        p.y_m += v * h * std::sin(p.yaw_rad);
+        p.x_m += v * h * c0;
+        p.y_m += v * h * s0;
       } else {
         // Exact arc of radius v / w.
         const double yaw1 = p.yaw_rad + w * h;
-        p.x_m += v / w * (std::sin(yaw1) - std::sin(p.yaw_rad));
-        p.y_m -= v / w * (std::cos(yaw1) - std::cos(p.yaw_rad));
+        double c1, s1;
+        trigOf(i, yaw1, c1, s1);
+        p.x_m += v / w * (s1 - s0);
+        p.y_m -= v / w * (c1 - c0);
         p.yaw_rad = yaw1;
       }
       if (steps > 1 && k + 1 < steps) resolveStatic(r);
@@ -920,6 +950,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   }
   s.robots.push_back(std::move(r));
   s.previous.push_back(pose);
+  s.trig.emplace_back();
   s.robot_events.emplace_back();
   auto& consts = s.constants[model.get()];
   if (consts.empty()) {
@@ -959,6 +990,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   const std::size_t id = s.robots.size() - 1;
   if (s.overlap(id) > s.def.tolerance_m) {
     s.robots.pop_back();
+    s.trig.pop_back();
     s.previous.pop_back();
     s.robot_events.pop_back();
     s.robot_constants.pop_back();
@@ -1020,7 +1052,7 @@ void World::act() {
   Impl& s = *impl_;
   for (std::size_t i = 0; i < s.robots.size(); ++i) {
     s.previous[i] = s.robots[i].pose;
-    s.integrate(s.robots[i]);
+    s.integrate(i);
   }
   s.collide();
   ++s.tick;
