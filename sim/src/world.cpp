@@ -584,6 +584,12 @@ struct World::Impl {
     const auto& groups = r.model->groups;
     const auto& consts = *robot_constants[i];
     thread_local SenseScratch near;
+    // Capacity for the most any robot can gather, so that sensing allocates only on a thread's
+    // first use (or when the world grows).
+    near.boxes.reserve(def.boxes.size());
+    near.discs.reserve(robots.size());
+    near.occluders.reserve(def.boxes.size() * def.lights.size());
+    near.end.reserve(def.lights.size());
     bool near_ready = false, occluders_ready = false;
     for (std::size_t gi = 0; gi < groups.size(); ++gi) {
       const SensorGroupModel& g = groups[gi];
@@ -800,6 +806,8 @@ struct World::Impl {
     marked.assign(n, 1);
     moved_flag.assign(n, 0);
     active.clear();
+    active.reserve(n);                  // each robot at most once
+    events.reserve(events.size() + n);  // at most one collision event per robot
     bool clear = false;
     const double near_m = 2 * max_radius_m * (1 + 1e-9) + 1e-9;
     auto markAround = [&](std::size_t k) {

@@ -6,6 +6,7 @@
 // checked.
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
@@ -16,6 +17,7 @@
 #include "../epuck_ring.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/builtins.h"
+#include "vehicles/sim/scenario.h"
 #include "vehicles/testing.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -191,4 +193,60 @@ TEST_CASE("a warm controller does not allocate: long names, changing traces and 
   Controller c = make();
   checkNoAllocation(c, percepts);
   checkReuseDecidesTheSame(make, percepts);
+}
+
+namespace {
+
+// Heap allocations made by `steps` steps of a world after `warmup` steps.
+std::size_t worldAllocations(sim::World& world, int warmup, int steps) {
+  for (int k = 0; k < warmup; ++k) world.step();
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < steps; ++k) world.step();
+  g_counting = false;
+  return g_allocations.load();
+}
+
+void checkWorldDoesNotAllocate(sim::World& world) {
+  const std::size_t allocations = worldAllocations(world, 50, 200);
+  if (!VEHICLES_COUNT_ALLOCATIONS) {
+    WARN("allocations are not counted under AddressSanitizer");
+    return;
+  }
+  CHECK(allocations == 0);
+}
+
+}  // namespace
+
+TEST_CASE("a warm world does not allocate in step(): the benchmark's world", "[sim][allocation]") {
+  // bench/bench_sim.cpp's world at N = 100: e-pucks with all sensors and the radio, the fear +
+  // avoid vehicle, 30 boxes and a light in a sqrt(10) m square arena.
+  const std::string root = VEHICLES_SOURCE_DIR;
+  const double side_m = std::sqrt(10.0);
+  const Json scenario = {{"arena", {{"width_m", side_m}, {"height_m", side_m}}},
+                         {"ambient_irradiance", 1.0},
+                         {"seed", 1},
+                         {"robot", root + "/configs/robots/epuck.json"},
+                         {"vehicle", root + "/configs/vehicles/fear_avoid.json"},
+                         {"lights",
+                          {{{"x_m", side_m / 2},
+                            {"y_m", side_m / 2},
+                            {"intensity", 0.02},
+                            {"attenuation", {0, 0, 1}}}}},
+                         {"generate",
+                          {{"robots", 100},
+                           {"boxes", 30},
+                           {"clearance_m", 0.01},
+                           {"box", {{"size_x_m", 0.1}, {"size_y_m", 0.1}}}}}};
+  sim::World world = sim::buildWorld(sim::scenarioFromJson(scenario, root + "/bench/scene.json"),
+                                     builtinRegistry());
+  checkWorldDoesNotAllocate(world);
+}
+
+TEST_CASE("a warm world does not allocate in step(): mobbing with radio messages",
+          "[sim][allocation]") {
+  sim::World world = sim::buildWorld(
+      sim::loadScenario(std::string(VEHICLES_SOURCE_DIR) + "/tests/sim/data/golden.json"),
+      builtinRegistry());
+  checkWorldDoesNotAllocate(world);
 }
