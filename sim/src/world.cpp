@@ -248,6 +248,17 @@ struct Grid {
     for (std::size_t i = n; i-- > 0;)
       items[start[item_cell[i]] + --count[item_cell[i]]] = static_cast<std::uint32_t>(i);
   }
+  // Calls f(k) for the positions k in items of the cells overlapping [x0, x1] x [y0, y1].
+  template <class F>
+  void queryIndex(double x0, double y0, double x1, double y1, F f) const {
+    const int xa = cx(x0), xb = cx(x1), ya = cy(y0), yb = cy(y1);
+    for (int y = ya; y <= yb; ++y) {
+      for (int x = xa; x <= xb; ++x) {
+        const std::size_t c = cell(x, y);
+        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(k);
+      }
+    }
+  }
   // Calls f(item) for items of the cells overlapping [x0, x1] x [y0, y1] (items may repeat).
   template <class F>
   void query(double x0, double y0, double x1, double y1, F f) const {
@@ -536,6 +547,8 @@ struct World::Impl {
   struct Disc {
     double x, y, r, top;
   };
+  std::vector<Disc> grid_discs;  // sense(): the robots as discs, in robot_grid.items order
+
   struct SenseScratch {
     // What a robot's proximity rays may hit: boxes (by index) and the other robots.
     std::vector<std::uint32_t> boxes;
@@ -611,10 +624,8 @@ struct World::Impl {
           }
         });
         const double rreach = reach + max_radius_m;
-        robot_grid.query(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t j) {
-          if (j == i) return;
-          const RobotState& o = robots[j];
-          near.discs.push_back({o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m});
+        robot_grid.queryIndex(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t k) {
+          if (robot_grid.items[k] != i) near.discs.push_back(grid_discs[k]);
         });
         near_ready = true;
       }
@@ -1015,7 +1026,13 @@ void World::sense() {
   Impl& s = *impl_;
   s.events.clear();
   s.deliver();
-  // The robot grid is current: addRobot and collide() rebuild it whenever poses change.
+  // The robot grid is current: addRobot and collide() rebuild it whenever poses change. Each
+  // robot as a disc, in grid order, so that gathering a robot's neighbours reads them in a row.
+  s.grid_discs.resize(s.robots.size());
+  for (std::size_t k = 0; k < s.robots.size(); ++k) {
+    const RobotState& o = s.robots[s.robot_grid.items[k]];
+    s.grid_discs[k] = {o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m};
+  }
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) s.senseRobot(i);
   });
