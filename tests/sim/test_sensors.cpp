@@ -522,3 +522,71 @@ TEST_CASE("light occlusion agrees with an exact segment-box test", "[sensors]") 
   CHECK(blocked > 1000);  // the sample exercises both answers
   CHECK(blocked < 9000);
 }
+
+TEST_CASE("light occlusion of offset sensors agrees with testing every box", "[sensors]") {
+  // The world finds a robot's possible occluders through a per-light index (by direction from
+  // the light, boxes inflated by the sensor offset); compare every reading with the direct term
+  // summed over lights that segmentBlocked (itself checked against an exact test above) leaves
+  // in sight. Sensors 0.03 m ahead of the robot's centre; lights in the sensors' plane, some on
+  // a box or next to one, so that all the index's cases are exercised.
+  RandomStream rng(7, 0, 0, "occluder-index-test");
+  const Json model = oneSensorModel("light", "light", Json::parse("[[0, 0, 0], [100, 100, 0]]"),
+                                    0.03, 0.0329, 0.002);
+  int checked = 0, blocked_terms = 0, open_terms = 0, mismatches = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    WorldDef def = worldDef(2.0, 1.5);
+    for (int i = 0; i < 1 + trial % 10; ++i) {
+      def.boxes.push_back(boxAt(rng.uniform(0, 2), rng.uniform(0, 1.5), rng.uniform(0.02, 0.3), 0.1,
+                                rng.uniform(-kPi, kPi)));
+    }
+    for (int l = 0; l < 1 + trial % 3; ++l) {
+      double x = rng.uniform(0, 2), y = rng.uniform(0, 1.5);
+      if (l == 0 && trial % 4 == 0) {  // on a box, or just beside one
+        const Box& b = def.boxes[static_cast<std::size_t>(trial) % def.boxes.size()];
+        x = b.x_m + (trial % 8 == 0 ? 0.0 : 0.6 * b.size_x_m);
+        y = b.y_m;
+      }
+      def.lights.push_back(lightAt(x, y, 0.0329, 1.0));
+    }
+    Rig rig(def);
+    std::vector<Pose> poses;
+    for (int k = 0; k < 40; ++k) {
+      const Pose pose{rng.uniform(0.05, 1.95), rng.uniform(0.05, 1.45), rng.uniform(-kPi, kPi)};
+      try {
+        rig.add(model, pose);
+        poses.push_back(pose);
+      } catch (const std::invalid_argument&) {
+        // overlaps a box or another robot: skip it
+      }
+    }
+    rig.world.sense();
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const Pose& p = poses[k];
+      const double ax = std::cos(p.yaw_rad), ay = std::sin(p.yaw_rad);
+      const double sx = p.x_m + 0.03 * ax, sy = p.y_m + 0.03 * ay;
+      double expected = 0.0;
+      for (const Light& light : def.lights) {
+        const double lx = light.x_m - sx, ly = light.y_m - sy;
+        const double d = std::sqrt(lx * lx + ly * ly);
+        const double direct = d > 0 ? std::max(0.0, (ax * lx + ay * ly) / d) : 0.0;
+        if (direct <= 0) continue;
+        if (rig.world.segmentBlocked(sx, sy, light.x_m, light.y_m)) {
+          ++blocked_terms;
+        } else {
+          ++open_terms;
+          expected += direct;
+        }
+      }
+      const double got = rig.world.robot(static_cast<int>(k)).percept.group("light").raw[0];
+      ++checked;
+      if (std::abs(got - expected) > 1e-9) {
+        ++mismatches;
+        UNSCOPED_INFO("trial " << trial << " robot " << k << ": " << got << " vs " << expected);
+      }
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(checked > 1500);
+  CHECK(blocked_terms > 300);  // the sample exercises both answers
+  CHECK(open_terms > 300);
+}
