@@ -25,7 +25,9 @@ add_library(vehicles_warnings INTERFACE)
 target_compile_options(vehicles_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
                        $<$<BOOL:${VEHICLES_WERROR}>:-Werror>)
 if(VEHICLES_SANITIZE)
-  target_compile_options(vehicles_warnings INTERFACE -fsanitize=address,undefined
+  # -O1: the sanitizers' usual level; it builds in about half the time of -O2 and still runs
+  # the tests quickly.
+  target_compile_options(vehicles_warnings INTERFACE -O1 -fsanitize=address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(vehicles_warnings INTERFACE -fsanitize=address,undefined)
 endif()
