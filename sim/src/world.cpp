@@ -443,18 +443,24 @@ struct World::Impl {
     return castRayDir(x, y, std::cos(yaw), std::sin(yaw), max_m, z, std::tan(elevation), ignore);
   }
 
+  // Distance along the unit direction (dx, dy) from (x, y) at which a ray leaves the arena
+  // [0, W] x [0, H] (0 for a start on or outside a wall it heads through).
+  double wallExit(double x, double y, double dx, double dy) const {
+    double exit = std::numeric_limits<double>::infinity();
+    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
+    if (dx < 0) exit = std::min(exit, -x / dx);
+    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
+    if (dy < 0) exit = std::min(exit, -y / dy);
+    return std::max(exit, 0.0);
+  }
+
   // castRay along the unit direction (dx, dy), rising by `rise` per metre.
   double castRayDir(double x, double y, double dx, double dy, double max_m, double z, double rise,
                     int ignore) const {
     auto above = [&](double t, double top) { return z + t * rise <= top; };
     double best = max_m;
     // Walls: the ray leaves [0, W] x [0, H] at the smaller exit distance.
-    double exit = std::numeric_limits<double>::infinity();
-    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
-    if (dx < 0) exit = std::min(exit, -x / dx);
-    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
-    if (dy < 0) exit = std::min(exit, -y / dy);
-    exit = std::max(exit, 0.0);
+    const double exit = wallExit(x, y, dx, dy);
     if (exit < best && above(exit, def.wall_height_m)) best = exit;
     const double ex = x + dx * max_m, ey = y + dy * max_m;
     const double x0 = std::min(x, ex), x1 = std::max(x, ex), y0 = std::min(y, ey),
@@ -565,12 +571,7 @@ struct World::Impl {
     auto above = [&](double t, double top) { return z + t * rise <= top; };
     double best = max_m;
     if (near.walls) {
-      double exit = std::numeric_limits<double>::infinity();
-      if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
-      if (dx < 0) exit = std::min(exit, -x / dx);
-      if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
-      if (dy < 0) exit = std::min(exit, -y / dy);
-      exit = std::max(exit, 0.0);
+      const double exit = wallExit(x, y, dx, dy);
       if (exit < best && above(exit, def.wall_height_m)) best = exit;
     }
     for (std::uint32_t k : near.boxes) {
