@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "bench_world.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
@@ -18,22 +19,7 @@ using namespace vehicles::sim;
 World makeWorld(int robots) {
   static const Registry registry = builtinRegistry();
   const std::string root = VEHICLES_SOURCE_DIR;
-  const double side_m = std::sqrt(robots / 10.0);
-  const Json scenario = {{"arena", {{"width_m", side_m}, {"height_m", side_m}}},
-                         {"ambient_irradiance", 1.0},
-                         {"seed", 1},
-                         {"robot", root + "/configs/robots/epuck.json"},
-                         {"vehicle", root + "/configs/vehicles/fear_avoid.json"},
-                         {"lights",
-                          {{{"x_m", side_m / 2},
-                            {"y_m", side_m / 2},
-                            {"intensity", 0.02},
-                            {"attenuation", {0, 0, 1}}}}},
-                         {"generate",
-                          {{"robots", robots},
-                           {"boxes", static_cast<int>(std::lround(0.3 * robots))},
-                           {"clearance_m", 0.01},
-                           {"box", {{"size_x_m", 0.1}, {"size_y_m", 0.1}}}}}};
+  const Json scenario = bench::benchScenario(robots, root);
   return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
 }
 

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../../bench/bench_world.h"
 #include "../epuck_ring.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/builtins.h"
@@ -219,25 +220,10 @@ void checkWorldDoesNotAllocate(sim::World& world) {
 }  // namespace
 
 TEST_CASE("a warm world does not allocate in step(): the benchmark's world", "[sim][allocation]") {
-  // bench/bench_sim.cpp's world at N = 100: e-pucks with all sensors and the radio, the fear +
-  // avoid vehicle, 30 boxes and a light in a sqrt(10) m square arena.
+  // bench/bench_sim.cpp's world at N = 100 (bench/bench_world.h): 30 boxes and a light in a
+  // sqrt(10) m square arena.
   const std::string root = VEHICLES_SOURCE_DIR;
-  const double side_m = std::sqrt(10.0);
-  const Json scenario = {{"arena", {{"width_m", side_m}, {"height_m", side_m}}},
-                         {"ambient_irradiance", 1.0},
-                         {"seed", 1},
-                         {"robot", root + "/configs/robots/epuck.json"},
-                         {"vehicle", root + "/configs/vehicles/fear_avoid.json"},
-                         {"lights",
-                          {{{"x_m", side_m / 2},
-                            {"y_m", side_m / 2},
-                            {"intensity", 0.02},
-                            {"attenuation", {0, 0, 1}}}}},
-                         {"generate",
-                          {{"robots", 100},
-                           {"boxes", 30},
-                           {"clearance_m", 0.01},
-                           {"box", {{"size_x_m", 0.1}, {"size_y_m", 0.1}}}}}};
+  const Json scenario = bench::benchScenario(100, root);
   sim::World world = sim::buildWorld(sim::scenarioFromJson(scenario, root + "/bench/scene.json"),
                                      builtinRegistry());
   checkWorldDoesNotAllocate(world);
