@@ -155,6 +155,8 @@ CompareReport compareRuns(const Experiment& e, const CompareSpec& spec,
     keys.emplace(key, keys.size());
     by_level[row[factor_col].get<std::string>() + "\n" + key] = &row;
   }
+  std::vector<std::size_t> measure_cols;
+  for (const std::string& m : spec.measures) measure_cols.push_back(index(m));
   std::vector<Column> columns;
   for (const Level& level : factor->levels) {
     Column col;
@@ -167,7 +169,7 @@ CompareReport compareRuns(const Experiment& e, const CompareSpec& spec,
                                  " (world|replicate|other levels): the sweep is incomplete");
       }
       for (std::size_t m = 0; m < spec.measures.size(); ++m) {
-        const Json& v = (*it->second)[index(spec.measures[m])];
+        const Json& v = (*it->second)[measure_cols[m]];
         if (v.is_number()) col.values[m][k] = v.get<double>();
       }
     }

@@ -48,8 +48,8 @@ class Tabulator {
  public:
   Tabulator(const Experiment& e, const std::vector<std::vector<Json>>& rows) : e_(e), rows_(rows) {
     const auto columns = runColumns(e);
-    for (std::size_t k = 0; k < e.factors.size(); ++k) factor_col_.push_back(5 + k);
     for (std::size_t i = 0; i < columns.size(); ++i) index_[columns[i]] = i;
+    for (const Factor& f : e.factors) factor_col_.push_back(index_.at(f.name));
     // Level index of every run in every factor.
     for (const auto& row : rows) {
       std::vector<int> levels;
