@@ -11,9 +11,7 @@
 #include "commands.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
-#include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/experiment.h"
-#include "vehicles/experiment/summary.h"
 
 namespace vehicles::cli {
 
@@ -26,9 +24,8 @@ std::string defaultOut(const std::string& experiment_file) {
 
 void printOutcome(const experiment::Experiment& e, const experiment::SweepOutcome& s,
                   const std::string& out_dir, std::ostream& out) {
-  out << experiment::summarize(e, s.rows).text;
-  if (e.compare) out << experiment::compareRuns(e, *e.compare, s.rows).text;
-  out << s.analysis_text;
+  // The texts finalize wrote to summary.txt, compare.txt and analysis.txt.
+  out << s.summary_text << s.compare_text << s.analysis_text;
   out << "\nwritten to " << out_dir << " (runs.csv, runs.jsonl, events.jsonl, summary.txt, "
       << "summary.json, " << (e.compare ? "compare.txt, compare.json, compare.svg, " : "")
       << (e.analyses.empty() ? "" : "analysis.txt, analysis.json, ");

@@ -209,6 +209,7 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
   writeFileAtomically((dir / "timing.csv").string(), timing);
   const Summary summary = summarize(e, outcome.rows);
   writeFileAtomically((dir / "summary.txt").string(), summary.text);
+  outcome.summary_text = summary.text;
   writeFileAtomically((dir / "summary.json").string(), summary.json.dump(2) + "\n");
   if (!e.analyses.empty()) {
     const CsvTable table = parseCsv(csv, (dir / "runs.csv").string());
@@ -234,6 +235,7 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
   if (e.compare) {
     const CompareReport report = compareRuns(e, *e.compare, outcome.rows);
     writeFileAtomically((dir / "compare.txt").string(), report.text);
+    outcome.compare_text = report.text;
     writeFileAtomically((dir / "compare.json").string(), report.json.dump(2) + "\n");
     writeFileAtomically((dir / "compare.svg").string(), report.svg);
   }

@@ -48,6 +48,8 @@ struct SweepOutcome {
   int jobs = 1;              // worker threads used
   bool complete = false;     // every run of the experiment recorded and the outputs written
   std::vector<std::vector<Json>> rows;  // when complete: every run's values in run-id order
+  std::string summary_text;             // when complete: the summary tables (summary.txt)
+  std::string compare_text;             // when complete: the comparison ("" without)
   std::string analysis_text;            // when complete: the ANOVA tables ("" without)
   std::vector<std::string> figures;     // when complete: the figure files written
 };
