@@ -794,6 +794,7 @@ struct World::Impl {
   static constexpr int kNothing = std::numeric_limits<int>::min();
   std::vector<int> touched;
   std::vector<char> touching;                     // collide(): whether it touched anything
+  std::vector<char> pinned;                       // collide(): pushed out of a wall or box
   std::vector<char> settled, marked, moved_flag;  // collide(): see there
   std::vector<std::uint32_t> active;
   std::vector<int> senders;  // deliver(): robots with messages to send
@@ -802,6 +803,7 @@ struct World::Impl {
     const std::size_t n = robots.size();
     touched.assign(n, kNothing);
     touching.assign(n, 0);
+    pinned.assign(n, 0);
     // Passes of static push-out and pairwise separation; a pass that moves nobody proves the
     // state clear, so the check below can be skipped. Work that provably changes nothing is
     // skipped, so that the poses are those of doing every push-out and pair test each pass:
@@ -842,6 +844,7 @@ struct World::Impl {
         if (const int t = resolveStatic(robots[i])) {
           if (touched[i] == kNothing) touched[i] = t;
           touching[i] = 1;
+          pinned[i] = 1;
         }
         settled[i] = robots[i].pose == before;
         if (!settled[i]) {
@@ -861,33 +864,39 @@ struct World::Impl {
         if (!marked[i]) continue;
         RobotState& a = robots[i];
         const double reach = a.model->body_radius_m + max_radius_m;
-        robot_grid.query(a.pose.x_m - reach, a.pose.y_m - reach, a.pose.x_m + reach,
-                         a.pose.y_m + reach, [&](std::uint32_t j) {
-                           if (j <= i) return;
-                           RobotState& b = robots[j];
-                           double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m;
-                           double d = length(dx, dy);
-                           const double gap = a.model->body_radius_m + b.model->body_radius_m - d;
-                           if (gap <= 0) return;
-                           if (d == 0) {
-                             dx = 1;
-                             dy = 0;
-                             d = 1;
-                           }
-                           const double push = 0.5 * gap + 0.5 * def.tolerance_m;
-                           a.pose.x_m -= dx / d * push;
-                           a.pose.y_m -= dy / d * push;
-                           b.pose.x_m += dx / d * push;
-                           b.pose.y_m += dy / d * push;
-                           settled[i] = settled[j] = 0;
-                           noteMoved(i);
-                           noteMoved(j);
-                           markAround(j);  // for the pairs (i', j), i < i' < j, and (j, k)
-                           if (touched[i] == kNothing) touched[i] = static_cast<int>(j);
-                           if (touched[j] == kNothing) touched[j] = static_cast<int>(i);
-                           touching[i] = touching[j] = 1;
-                           pushed = true;
-                         });
+        robot_grid.query(
+            a.pose.x_m - reach, a.pose.y_m - reach, a.pose.x_m + reach, a.pose.y_m + reach,
+            [&](std::uint32_t j) {
+              if (j <= i) return;
+              RobotState& b = robots[j];
+              double dx = b.pose.x_m - a.pose.x_m, dy = b.pose.y_m - a.pose.y_m;
+              double d = length(dx, dy);
+              const double gap = a.model->body_radius_m + b.model->body_radius_m - d;
+              if (gap <= 0) return;
+              if (d == 0) {
+                dx = 1;
+                dy = 0;
+                d = 1;
+              }
+              // A robot a wall or box has pushed out this step stays put and the other
+              // takes the whole push (a wall does not yield; pushing the held robot into
+              // it would undo the push-out pass after pass). Otherwise each moves half.
+              const double full = gap + def.tolerance_m;
+              const double push_a = pinned[i] == pinned[j] ? 0.5 * full : pinned[i] ? 0.0 : full;
+              const double push_b = full - push_a;
+              a.pose.x_m -= dx / d * push_a;
+              a.pose.y_m -= dy / d * push_a;
+              b.pose.x_m += dx / d * push_b;
+              b.pose.y_m += dy / d * push_b;
+              settled[i] = settled[j] = 0;
+              noteMoved(i);
+              noteMoved(j);
+              markAround(j);  // for the pairs (i', j), i < i' < j, and (j, k)
+              if (touched[i] == kNothing) touched[i] = static_cast<int>(j);
+              if (touched[j] == kNothing) touched[j] = static_cast<int>(i);
+              touching[i] = touching[j] = 1;
+              pushed = true;
+            });
       }
       clear = !pushed && !moved;
     }

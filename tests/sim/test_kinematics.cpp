@@ -153,6 +153,29 @@ TEST_CASE("two robots driven head-on do not overlap", "[collisions]") {
   CHECK(collision_events == 2);  // one per robot, when they first touch
 }
 
+TEST_CASE("a robot pushed against a wall stays put: the pusher comes to rest touching it",
+          "[collisions]") {
+  // Robot 0 idles against the left wall; robot 1 drives into it from the right. The wall
+  // holds robot 0, so robot 1 takes the whole separation and ends in contact (within the
+  // tolerance), not reverted to a pose short of it.
+  World w = openWorld(1.0);
+  w.addRobot(bareModel(), {0.037, 0.5, 0.0}, idle());
+  w.addRobot(bareModel(), {0.3, 0.5, kPi}, idle());
+  for (int k = 0; k < 200; ++k) {
+    w.sense();
+    w.decide();
+    w.setCommand(0, {0, 0});
+    w.setCommand(1, {1, 1});
+    w.act();
+    REQUIRE(w.robot(0).pose.x_m >= 0.037 - 1e-9);
+  }
+  CHECK_THAT(w.robot(0).pose.x_m, WithinAbs(0.037, 1e-9));
+  CHECK_THAT(w.robot(0).pose.y_m, WithinAbs(0.5, 1e-9));
+  const double d = w.robot(1).pose.x_m - w.robot(0).pose.x_m;
+  CHECK(d >= 2 * 0.037 - 1e-6);
+  CHECK(d <= 2 * 0.037 + 2e-6);
+}
+
 TEST_CASE("addRobot refuses overlapping poses and missing sensor groups", "[collisions]") {
   World w = openWorld(1.0);
   w.addRobot(bareModel(), {0.5, 0.5, 0.0}, idle());
