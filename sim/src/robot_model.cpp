@@ -23,22 +23,22 @@ LookupTable readTable(const Json& v, const JsonPointer& at) {
   const std::string expected =
       "a lookup table: an array of at least 2 rows [input, value, noise] with increasing inputs";
   if (!v.is_array() || v.size() < 2) throw ConfigError("", at.to_string(), expected, describe(v));
-  LookupTable t;
+  std::vector<double> input, value, noise;
   for (std::size_t i = 0; i < v.size(); ++i) {
     const Json& row = v[i];
     if (!row.is_array() || row.size() != 3) {
       throw ConfigError("", (at / i).to_string(), "a row [input, value, noise]", describe(row));
     }
-    t.input.push_back(readNumber(row[0], at / i / 0, -kInf, kInf));
-    t.value.push_back(readNumber(row[1], at / i / 1, -kInf, kInf));
-    t.noise.push_back(readNumber(row[2], at / i / 2, 0.0, 10.0));
-    if (i > 0 && !(t.input[i] > t.input[i - 1])) {
+    input.push_back(readNumber(row[0], at / i / 0, -kInf, kInf));
+    value.push_back(readNumber(row[1], at / i / 1, -kInf, kInf));
+    noise.push_back(readNumber(row[2], at / i / 2, 0.0, 10.0));
+    if (i > 0 && !(input[i] > input[i - 1])) {
       throw ConfigError("", (at / i / 0).to_string(),
-                        "an input greater than the previous row's " + Json(t.input[i - 1]).dump(),
+                        "an input greater than the previous row's " + Json(input[i - 1]).dump(),
                         describe(row[0]));
     }
   }
-  return t;
+  return LookupTable(std::move(input), std::move(value), std::move(noise));
 }
 
 SensorGroupModel readGroup(const std::string& name, const Json& v, const JsonPointer& at) {

@@ -18,6 +18,7 @@ namespace vehicles::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // --- a fixed pool of worker threads for the parallel phases ---------------------------------
 
@@ -104,15 +105,18 @@ class ThreadPool {
 // sqrt(x^2 + y^2) without std::hypot's overflow care (the values here are metres).
 inline double length(double x, double y) { return std::sqrt(x * x + y * y); }
 
-// Entry distance t >= 0 of the ray (ox, oy) + t (dx, dy) into the disc, or +inf.
-double rayDisc(double ox, double oy, double dx, double dy, double cx, double cy, double r) {
+// Entry distance t >= 0 of the ray (ox, oy) + t (dx, dy) into the disc, or +inf. Written as
+// selects rather than early returns: whether a ray meets a disc is data that no branch
+// predictor guesses well.
+inline double rayDisc(double ox, double oy, double dx, double dy, double cx, double cy, double r) {
   const double fx = ox - cx, fy = oy - cy;
   const double b = fx * dx + fy * dy;
   const double c = fx * fx + fy * fy - r * r;
-  if (c <= 0.0) return 0.0;  // starts inside
   const double disc = b * b - c;
-  if (disc < 0.0 || b > 0.0) return std::numeric_limits<double>::infinity();
-  return -b - std::sqrt(disc);
+  namespace bl = branchless;
+  const double t = -b - std::sqrt(bl::max(disc, 0.0));
+  const double outside = bl::select(disc < 0.0 || b > 0.0, kInf, t);
+  return bl::select(c <= 0.0, 0.0, outside);  // c <= 0: starts inside
 }
 
 // A box with its orientation's cosine and sine precomputed.
@@ -137,20 +141,22 @@ double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
   const double py = -s * (ox - b.x) + c * (oy - b.y);
   const double qx = c * dx + s * dy, qy = -s * dx + c * dy;
   const double hx = b.hx, hy = b.hy;
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double t0 = 0.0, t1 = inf;
+  // Each axis narrows [t0, t1] to its slab; a ray parallel to a slab is inside it everywhere
+  // or nowhere. Selects, not branches (see rayDisc).
   for (int axis = 0; axis < 2; ++axis) {
     const double p = axis ? py : px, q = axis ? qy : qx, h = axis ? hy : hx;
-    if (std::abs(q) < 1e-300) {
-      if (p < -h || p > h) return std::numeric_limits<double>::infinity();
-      continue;
-    }
-    double a = (-h - p) / q, z = (h - p) / q;
-    if (a > z) std::swap(a, z);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, z);
-    if (t0 > t1) return std::numeric_limits<double>::infinity();
+    const double inv_q = 1.0 / q;
+    const double a = (-h - p) * inv_q, z = (h - p) * inv_q;
+    const bool parallel = std::abs(q) < 1e-300, inside = !((p < -h) | (p > h));
+    namespace bl = branchless;
+    const double lo = bl::select(parallel, bl::select(inside, -inf, inf), bl::min(a, z));
+    const double hi = bl::select(parallel, bl::select(inside, inf, -inf), bl::max(a, z));
+    t0 = bl::max(t0, lo);
+    t1 = bl::min(t1, hi);
   }
-  return t0;
+  return branchless::select(t0 > t1, inf, t0);
 }
 
 // Closest point of the box to (x, y): returns the push-out vector needed to keep a disc of
@@ -251,24 +257,17 @@ struct Grid {
   // Calls f(k) for the positions k in items of the cells overlapping [x0, x1] x [y0, y1].
   template <class F>
   void queryIndex(double x0, double y0, double x1, double y1, F f) const {
+    // A row's cells are consecutive, so their items are one range of items.
     const int xa = cx(x0), xb = cx(x1), ya = cy(y0), yb = cy(y1);
     for (int y = ya; y <= yb; ++y) {
-      for (int x = xa; x <= xb; ++x) {
-        const std::size_t c = cell(x, y);
-        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(k);
-      }
+      const std::uint32_t end = start[cell(xb, y) + 1];
+      for (std::uint32_t k = start[cell(xa, y)]; k < end; ++k) f(k);
     }
   }
   // Calls f(item) for items of the cells overlapping [x0, x1] x [y0, y1] (items may repeat).
   template <class F>
   void query(double x0, double y0, double x1, double y1, F f) const {
-    const int xa = cx(x0), xb = cx(x1), ya = cy(y0), yb = cy(y1);
-    for (int y = ya; y <= yb; ++y) {
-      for (int x = xa; x <= xb; ++x) {
-        const std::size_t c = cell(x, y);
-        for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) f(items[k]);
-      }
-    }
+    queryIndex(x0, y0, x1, y1, [&](std::uint32_t k) { f(items[k]); });
   }
 };
 
@@ -300,9 +299,11 @@ struct World::Impl {
   double max_sensor_offset_m = 0.0;
   // Per-model constants of each sensor group: sensor axes, tilt and noise-stream purpose.
   struct GroupConstants {
-    std::vector<double> cos_yaw, sin_yaw;
+    std::vector<double> x, y, z, cos_yaw, sin_yaw;  // per sensor
     double cos_elevation = 1.0, tan_elevation = 0.0;
-    double raw_min = 0.0, raw_max = 0.0;  // the table's value range, to clamp noisy readings
+    double raw_min = 0.0, raw_max = 0.0;         // the table's value range, to clamp noisy readings
+    double raw_none = 0.0, inv_span = 1.0;       // normalised = (raw - raw_none) * inv_span
+    double ray_m = 0.0, ray_horizontal_m = 0.0;  // proximity: ray length, slant and horizontal
     std::uint64_t purpose = 0;
   };
   std::map<const RobotModel*, std::vector<GroupConstants>> constants;
@@ -446,12 +447,11 @@ struct World::Impl {
   // Distance along the unit direction (dx, dy) from (x, y) at which a ray leaves the arena
   // [0, W] x [0, H] (0 for a start on or outside a wall it heads through).
   double wallExit(double x, double y, double dx, double dy) const {
-    double exit = std::numeric_limits<double>::infinity();
-    if (dx > 0) exit = std::min(exit, (def.width_m - x) / dx);
-    if (dx < 0) exit = std::min(exit, -x / dx);
-    if (dy > 0) exit = std::min(exit, (def.height_m - y) / dy);
-    if (dy < 0) exit = std::min(exit, -y / dy);
-    return std::max(exit, 0.0);
+    // The wall ahead on each axis, none when the ray is parallel to it (selects, not branches).
+    namespace bl = branchless;
+    const double tx = (bl::select(dx > 0, def.width_m, 0.0) - x) / dx;
+    const double ty = (bl::select(dy > 0, def.height_m, 0.0) - y) / dy;
+    return bl::max(bl::min(bl::select(dx != 0, tx, kInf), bl::select(dy != 0, ty, kInf)), 0.0);
   }
 
   // castRay along the unit direction (dx, dy), rising by `rise` per metre.
@@ -556,34 +556,53 @@ struct World::Impl {
   std::vector<Disc> grid_discs;  // sense(): the robots as discs, in robot_grid.items order
 
   struct SenseScratch {
-    // What a robot's proximity rays may hit: boxes (by index) and the other robots.
-    std::vector<std::uint32_t> boxes;
+    // What a robot's proximity rays may hit: boxes and the other robots.
+    std::vector<std::uint32_t> box_ids;
+    std::vector<BoxFrame> boxes;
     std::vector<Disc> discs;
     bool walls = true;  // whether a wall is within reach (else no ray can reach one)
     // Boxes that may occlude a light from the robot: for light l, occluders[end[l-1] .. end[l]).
     std::vector<std::uint32_t> occluders;
     std::vector<std::size_t> end;
+    std::vector<double> stimulus;  // per sensor of the group being read
   };
 
   // castRayDir against the walls and the given boxes and discs only.
   double castRayLocal(double x, double y, double dx, double dy, double max_m, double z, double rise,
                       const SenseScratch& near) const {
-    auto above = [&](double t, double top) { return z + t * rise <= top; };
+    // The nearest hit below the obstacle's top, by selects (see branchless.h).
+    auto nearer = [&](double best, double t, double top) {
+      return branchless::select(t < best && z + t * rise <= top, t, best);
+    };
     double best = max_m;
-    if (near.walls) {
-      const double exit = wallExit(x, y, dx, dy);
-      if (exit < best && above(exit, def.wall_height_m)) best = exit;
-    }
-    for (std::uint32_t k : near.boxes) {
-      const BoxFrame& b = frames[k];
-      const double t = rayBox(x, y, dx, dy, b);
-      if (t < best && above(t, b.top)) best = t;
-    }
-    for (const Disc& d : near.discs) {
-      const double t = rayDisc(x, y, dx, dy, d.x, d.y, d.r);
-      if (t < best && above(t, d.top)) best = t;
-    }
+    if (near.walls) best = nearer(best, wallExit(x, y, dx, dy), def.wall_height_m);
+    for (const BoxFrame& b : near.boxes) best = nearer(best, rayBox(x, y, dx, dy, b), b.top);
+    for (const Disc& d : near.discs)
+      best = nearer(best, rayDisc(x, y, dx, dy, d.x, d.y, d.r), d.top);
     return best;
+  }
+
+  // Every box and robot a proximity ray of robot i may reach: within the largest sensor offset
+  // plus ray length of its centre (the same hits as a grid query per ray, in one query).
+  void gatherNear(std::size_t i, SenseScratch& near) const {
+    const RobotState& r = robots[i];
+    near.box_ids.clear();
+    near.boxes.clear();
+    near.discs.clear();
+    const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
+    const double x = r.pose.x_m, y = r.pose.y_m;
+    near.walls =
+        !(x - reach > 0 && x + reach < def.width_m && y - reach > 0 && y + reach < def.height_m);
+    box_grid.query(x - reach, y - reach, x + reach, y + reach, [&](std::uint32_t b) {
+      if (std::find(near.box_ids.begin(), near.box_ids.end(), b) == near.box_ids.end()) {
+        near.box_ids.push_back(b);
+        near.boxes.push_back(frames[b]);
+      }
+    });
+    const double rreach = reach + max_radius_m;
+    robot_grid.queryIndex(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t k) {
+      if (robot_grid.items[k] != i) near.discs.push_back(grid_discs[k]);
+    });
   }
 
   void senseRobot(std::size_t i) {
@@ -595,72 +614,72 @@ struct World::Impl {
     p.seed = def.seed;
     double c, s;
     trigOf(i, r.pose.yaw_rad, c, s);
+    const double px = r.pose.x_m, py = r.pose.y_m;
     const auto& groups = r.model->groups;
     const auto& consts = *robot_constants[i];
     thread_local SenseScratch near;
     // Capacity for the most any robot can gather, so that sensing allocates only on a thread's
     // first use (or when the world grows).
-    near.boxes.reserve(def.boxes.size());
-    near.discs.reserve(robots.size());
-    near.occluders.reserve(def.boxes.size() * def.lights.size());
-    near.end.reserve(def.lights.size());
+    if (near.boxes.capacity() < def.boxes.size()) {
+      near.box_ids.reserve(def.boxes.size());
+      near.boxes.reserve(def.boxes.size());
+      near.occluders.reserve(def.boxes.size() * def.lights.size());
+    }
+    if (near.discs.capacity() < robots.size()) near.discs.reserve(robots.size());
+    if (near.end.capacity() < def.lights.size()) near.end.reserve(def.lights.size());
     bool near_ready = false, occluders_ready = false;
     for (std::size_t gi = 0; gi < groups.size(); ++gi) {
       const SensorGroupModel& g = groups[gi];
       const GroupConstants& k = consts[gi];
-      SensorGroup& out = *robot_groups[i][gi];
-      RandomStream noise(def.seed, i, tick, k.purpose);
-      if (g.kind == SensorKind::Proximity && !near_ready) {
-        // Every box and robot any ray may reach: within the largest sensor offset plus ray
-        // length of the centre (the same hits as a grid query per ray, in one query).
-        near.boxes.clear();
-        near.discs.clear();
-        const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
-        const double x = r.pose.x_m, y = r.pose.y_m;
-        near.walls = !(x - reach > 0 && x + reach < def.width_m && y - reach > 0 &&
-                       y + reach < def.height_m);
-        box_grid.query(x - reach, y - reach, x + reach, y + reach, [&](std::uint32_t b) {
-          if (std::find(near.boxes.begin(), near.boxes.end(), b) == near.boxes.end()) {
-            near.boxes.push_back(b);
-          }
-        });
-        const double rreach = reach + max_radius_m;
-        robot_grid.queryIndex(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t k) {
-          if (robot_grid.items[k] != i) near.discs.push_back(grid_discs[k]);
-        });
+      const std::size_t count = g.sensors.size();
+      if (near.stimulus.size() < count) near.stimulus.resize(count);
+      double* const stimulus = near.stimulus.data();
+      // The sensors' positions and axes: the robot's pose applied to their own.
+      const double* const sx = k.x.data();
+      const double* const sy = k.y.data();
+      const double* const sz = k.z.data();
+      const double* const cy = k.cos_yaw.data();
+      const double* const sn = k.sin_yaw.data();
+      if (g.kind == SensorKind::Proximity) {
+        if (!near_ready) gatherNear(i, near);
         near_ready = true;
-      }
-      if (g.kind == SensorKind::Light && g.occlusion && !occluders_ready) {
-        near.occluders.clear();
-        near.end.clear();
-        for (std::size_t l = 0; l < def.lights.size(); ++l) {
-          occluderCandidates(l, r.pose.x_m, r.pose.y_m, near.occluders);
-          near.end.push_back(near.occluders.size());
+        // Slant distance along the tilted ray; a miss reads the ray's full length.
+        for (std::size_t n = 0; n < count; ++n) {
+          const double h = castRayLocal(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n],
+                                        c * cy[n] - s * sn[n], s * cy[n] + c * sn[n],
+                                        k.ray_horizontal_m, sz[n], k.tan_elevation, near);
+          stimulus[n] = std::min(h / k.cos_elevation, k.ray_m);
         }
-        occluders_ready = true;
-      }
-      for (std::size_t n = 0; n < g.sensors.size(); ++n) {
-        const SensorPose& sp = g.sensors[n];
-        const double x = r.pose.x_m + c * sp.x_m - s * sp.y_m;
-        const double y = r.pose.y_m + s * sp.x_m + c * sp.y_m;
-        // Sensor axis: the robot's rotation applied to the sensor's own.
-        const double ax = c * k.cos_yaw[n] - s * k.sin_yaw[n];
-        const double ay = s * k.cos_yaw[n] + c * k.sin_yaw[n];
-        double stimulus;
-        if (g.kind == SensorKind::Proximity) {
-          // Slant distance along the tilted ray; a miss reads the ray's full length.
-          const double h = castRayLocal(x, y, ax, ay, g.rayLength_m() * k.cos_elevation, sp.z_m,
-                                        k.tan_elevation, near);
-          stimulus = std::min(h / k.cos_elevation, g.rayLength_m());
-        } else {
-          stimulus = irradiance(x, y, sp.z_m, ax, ay, g.occlusion ? &near : nullptr);
+      } else {
+        if (g.occlusion && !occluders_ready) {
+          near.occluders.clear();
+          near.end.clear();
+          for (std::size_t l = 0; l < def.lights.size(); ++l) {
+            occluderCandidates(l, px, py, near.occluders);
+            near.end.push_back(near.occluders.size());
+          }
+          occluders_ready = true;
         }
-        const LookupTable::Sample t = g.table.at(stimulus);
+        for (std::size_t n = 0; n < count; ++n) {
+          stimulus[n] = irradiance(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n], sz[n],
+                                   c * cy[n] - s * sn[n], s * cy[n] + c * sn[n],
+                                   g.occlusion ? &near : nullptr);
+        }
+      }
+      // The lookup table, multiplicative noise, clamping to the table's range and
+      // normalisation, g.normalise(raw) multiplying by the span's inverse.
+      RandomStream noise(def.seed, i, tick, k.purpose);
+      SensorGroup& out = *robot_groups[i][gi];
+      double* const raw_out = out.raw.data();
+      double* const value_out = out.value.data();
+      const bool noisy = g.noise;
+      for (std::size_t n = 0; n < count; ++n) {
+        const LookupTable::Sample t = g.table.at(stimulus[n]);
         double raw = t.value;
-        if (g.noise && t.sigma > 0) raw *= 1.0 + t.sigma * noise.normal();
-        raw = std::clamp(raw, k.raw_min, k.raw_max);
-        out.raw[n] = raw;
-        out.value[n] = g.normalise(raw);
+        if (noisy && t.sigma > 0) raw *= 1.0 + t.sigma * noise.normal();
+        raw = branchless::clamp(raw, k.raw_min, k.raw_max);
+        raw_out[n] = raw;
+        value_out[n] = branchless::clamp((raw - k.raw_none) * k.inv_span, 0.0, 1.0);
       }
     }
   }
@@ -676,13 +695,15 @@ struct World::Impl {
       const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
       const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
       const auto& a = light.attenuation;
-      const double att = 1.0 / std::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
-      double direct = d > 0 ? light.intensity * std::max(0.0, (nx * lx + ny * ly) / d) : 0.0;
-      const double dh = length(lx, ly);
-      if (direct > 0 && occluders && dh > 0) {
-        const std::size_t begin = li ? occluders->end[li - 1] : 0;
-        for (std::size_t k = begin; k < occluders->end[li]; ++k) {
-          if (rayBox(x, y, lx / dh, ly / dh, frames[occluders->occluders[k]]) <= dh) {
+      const double att = 1.0 / branchless::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
+      double direct = branchless::select(
+          d > 0, light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0), 0.0);
+      const std::size_t begin = li && occluders ? occluders->end[li - 1] : 0;
+      if (occluders && begin < occluders->end[li] && direct > 0) {
+        const double dh = length(lx, ly);
+        const double ux = dh > 0 ? lx / dh : 0.0, uy = dh > 0 ? ly / dh : 0.0;
+        for (std::size_t k = begin; dh > 0 && k < occluders->end[li]; ++k) {
+          if (rayBox(x, y, ux, uy, frames[occluders->occluders[k]]) <= dh) {
             direct = 0.0;
             break;
           }
@@ -986,6 +1007,9 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     for (const auto& g : model->groups) {
       Impl::GroupConstants k;
       for (const auto& sp : g.sensors) {
+        k.x.push_back(sp.x_m);
+        k.y.push_back(sp.y_m);
+        k.z.push_back(sp.z_m);
         k.cos_yaw.push_back(std::cos(sp.yaw_rad));
         k.sin_yaw.push_back(std::sin(sp.yaw_rad));
       }
@@ -994,6 +1018,10 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       k.purpose = purposeKey(g.name);
       k.raw_min = std::min(g.table.value.front(), g.table.value.back());
       k.raw_max = std::max(g.table.value.front(), g.table.value.back());
+      k.raw_none = g.raw_none;
+      k.inv_span = 1.0 / (g.raw_full - g.raw_none);
+      k.ray_m = g.rayLength_m();
+      k.ray_horizontal_m = k.ray_m * k.cos_elevation;
       consts.push_back(std::move(k));
     }
   }

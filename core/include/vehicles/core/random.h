@@ -4,6 +4,7 @@
 // libraries).
 #pragma once
 
+#include <bit>
 #include <cstdint>
 #include <string_view>
 
@@ -70,7 +71,10 @@ class RandomStream {
     const detail::Ziggurat& z = detail::ziggurat();
     const unsigned i = static_cast<unsigned>(u & 0xff);
     const double x = static_cast<double>(u >> 11) * 0x1.0p-53 * z.x[i];
-    if (x < z.x[i + 1]) return (u & 0x100) ? -x : x;  // under the next layer: under the curve
+    // Under the next layer, so under the curve; the sign from bit 8, without a branch.
+    if (x < z.x[i + 1]) {
+      return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((u & 0x100) << 55));
+    }
     return normalBeyond(u, x);
   }
 

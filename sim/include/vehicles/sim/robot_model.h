@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vehicles/core/registry.h"
+#include "vehicles/sim/branchless.h"
 
 namespace vehicles::sim {
 
@@ -19,19 +20,37 @@ struct LookupTable {
   std::vector<double> input;  // strictly increasing
   std::vector<double> value;
   std::vector<double> noise;  // relative standard deviation of the value
+  // Per row k < size - 1: d value / d input and d noise / d input towards row k + 1 (set by the
+  // constructor, so that reading the table divides nothing).
+  std::vector<double> value_slope, noise_slope;
+
+  LookupTable() = default;
+  LookupTable(std::vector<double> inputs, std::vector<double> values, std::vector<double> noises)
+      : input(std::move(inputs)), value(std::move(values)), noise(std::move(noises)) {
+    for (std::size_t k = 0; k + 1 < input.size(); ++k) {
+      const double width = input[k + 1] - input[k];
+      value_slope.push_back((value[k + 1] - value[k]) / width);
+      noise_slope.push_back((noise[k + 1] - noise[k]) / width);
+    }
+  }
 
   struct Sample {
     double value;
     double sigma;
   };
+  // Without data-dependent branches (a sensor's reading is data no predictor guesses well):
+  // the row below x is a count of the inputs at or below it, not a binary search (the tables
+  // are short); the first row is exact at the low end (dx = 0), the last row a select.
   Sample at(double x) const {
-    if (x <= input.front()) return {value.front(), noise.front()};
-    if (x >= input.back()) return {value.back(), noise.back()};
-    const auto hi =
-        static_cast<std::size_t>(std::upper_bound(input.begin(), input.end(), x) - input.begin());
-    const std::size_t lo = hi - 1;
-    const double t = (x - input[lo]) / (input[hi] - input[lo]);
-    return {value[lo] + t * (value[hi] - value[lo]), noise[lo] + t * (noise[hi] - noise[lo])};
+    namespace bl = branchless;
+    const std::size_t last = input.size() - 1;
+    const double xc = bl::clamp(x, input.front(), input[last]);
+    std::size_t lo = 0;
+    for (std::size_t k = 1; k < last; ++k) lo += input[k] <= xc;
+    const double dx = xc - input[lo];
+    const bool beyond = xc >= input[last];
+    return {bl::select(beyond, value[last], value[lo] + dx * value_slope[lo]),
+            bl::select(beyond, noise[last], noise[lo] + dx * noise_slope[lo])};
   }
 };
 
