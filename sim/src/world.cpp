@@ -686,9 +686,12 @@ struct World::Impl {
 
   // Irradiance at a sensor with axis (nx, ny): ambient_irradiance plus, over lights,
   // att * (ambient + intensity * max(0, N.L)); boxes among the robot's occluder candidates
-  // (null: no occlusion) that cross the segment to a light remove its direct term.
+  // (null: no occlusion) that cross the segment to a light remove its direct term. A box that
+  // blocks one sensor moves to the front of its light's candidates, since it most likely
+  // blocks the robot's next sensor too (the candidates are a set: their order changes
+  // nothing but the number of tests; in a large world a far robot has a dozen).
   double irradiance(double x, double y, double z, double nx, double ny,
-                    const SenseScratch* occluders) const {
+                    SenseScratch* occluders) const {
     double e = def.ambient_irradiance;
     for (std::size_t li = 0; li < def.lights.size(); ++li) {
       const Light& light = def.lights[li];
@@ -702,9 +705,11 @@ struct World::Impl {
       if (occluders && begin < occluders->end[li] && direct > 0) {
         const double dh = length(lx, ly);
         const double ux = dh > 0 ? lx / dh : 0.0, uy = dh > 0 ? ly / dh : 0.0;
+        auto& boxes = occluders->occluders;
         for (std::size_t k = begin; dh > 0 && k < occluders->end[li]; ++k) {
-          if (rayBox(x, y, ux, uy, frames[occluders->occluders[k]]) <= dh) {
+          if (rayBox(x, y, ux, uy, frames[boxes[k]]) <= dh) {
             direct = 0.0;
+            std::swap(boxes[begin], boxes[k]);
             break;
           }
         }
