@@ -119,6 +119,12 @@ inline double rayDisc(double ox, double oy, double dx, double dy, double cx, dou
   return bl::select(c <= 0.0, 0.0, outside);  // c <= 0: starts inside
 }
 
+// best, or t when a ray rising by `rise` per metre from height z hits at t, nearer than best and
+// at or below the obstacle's top (a select, see branchless.h).
+inline double nearerHit(double best, double t, double z, double rise, double top) {
+  return branchless::select(t < best && z + t * rise <= top, t, best);
+}
+
 // A box with its orientation's cosine and sine precomputed.
 struct BoxFrame {
   double x, y, c, s, hx, hy, top;
@@ -302,7 +308,7 @@ struct World::Impl {
     std::vector<double> x, y, z, cos_yaw, sin_yaw;  // per sensor
     double cos_elevation = 1.0, tan_elevation = 0.0;
     double raw_min = 0.0, raw_max = 0.0;         // the table's value range, to clamp noisy readings
-    double raw_none = 0.0, inv_span = 1.0;       // normalised = (raw - raw_none) * inv_span
+    double inverse_span = 1.0;                   // SensorGroupModel::inverseSpan()
     double ray_m = 0.0, ray_horizontal_m = 0.0;  // proximity: ray length, slant and horizontal
     std::uint64_t purpose = 0;
   };
@@ -457,18 +463,13 @@ struct World::Impl {
   // castRay along the unit direction (dx, dy), rising by `rise` per metre.
   double castRayDir(double x, double y, double dx, double dy, double max_m, double z, double rise,
                     int ignore) const {
-    auto above = [&](double t, double top) { return z + t * rise <= top; };
-    double best = max_m;
     // Walls: the ray leaves [0, W] x [0, H] at the smaller exit distance.
-    const double exit = wallExit(x, y, dx, dy);
-    if (exit < best && above(exit, def.wall_height_m)) best = exit;
+    double best = nearerHit(max_m, wallExit(x, y, dx, dy), z, rise, def.wall_height_m);
     const double ex = x + dx * max_m, ey = y + dy * max_m;
     const double x0 = std::min(x, ex), x1 = std::max(x, ex), y0 = std::min(y, ey),
                  y1 = std::max(y, ey);
     box_grid.query(x0, y0, x1, y1, [&](std::uint32_t k) {
-      const BoxFrame& b = frames[k];
-      const double t = rayBox(x, y, dx, dy, b);
-      if (t < best && above(t, b.top)) best = t;
+      best = nearerHit(best, rayBox(x, y, dx, dy, frames[k]), z, rise, frames[k].top);
     });
     robot_grid.query(x0 - max_radius_m, y0 - max_radius_m, x1 + max_radius_m, y1 + max_radius_m,
                      [&](std::uint32_t j) {
@@ -476,7 +477,7 @@ struct World::Impl {
                        const RobotState& r = robots[j];
                        const double t =
                            rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
-                       if (t < best && above(t, r.model->height_m)) best = t;
+                       best = nearerHit(best, t, z, rise, r.model->height_m);
                      });
     return best;
   }
@@ -570,15 +571,14 @@ struct World::Impl {
   // castRayDir against the walls and the given boxes and discs only.
   double castRayLocal(double x, double y, double dx, double dy, double max_m, double z, double rise,
                       const SenseScratch& near) const {
-    // The nearest hit below the obstacle's top, by selects (see branchless.h).
-    auto nearer = [&](double best, double t, double top) {
-      return branchless::select(t < best && z + t * rise <= top, t, best);
-    };
     double best = max_m;
-    if (near.walls) best = nearer(best, wallExit(x, y, dx, dy), def.wall_height_m);
-    for (const BoxFrame& b : near.boxes) best = nearer(best, rayBox(x, y, dx, dy, b), b.top);
-    for (const Disc& d : near.discs)
-      best = nearer(best, rayDisc(x, y, dx, dy, d.x, d.y, d.r), d.top);
+    if (near.walls) best = nearerHit(best, wallExit(x, y, dx, dy), z, rise, def.wall_height_m);
+    for (const BoxFrame& b : near.boxes) {
+      best = nearerHit(best, rayBox(x, y, dx, dy, b), z, rise, b.top);
+    }
+    for (const Disc& d : near.discs) {
+      best = nearerHit(best, rayDisc(x, y, dx, dy, d.x, d.y, d.r), z, rise, d.top);
+    }
     return best;
   }
 
@@ -667,7 +667,7 @@ struct World::Impl {
         }
       }
       // The lookup table, multiplicative noise, clamping to the table's range and
-      // normalisation, g.normalise(raw) multiplying by the span's inverse.
+      // normalisation (g.normalise(raw), with the span's inverse kept per group).
       RandomStream noise(def.seed, i, tick, k.purpose);
       SensorGroup& out = *robot_groups[i][gi];
       double* const raw_out = out.raw.data();
@@ -679,7 +679,7 @@ struct World::Impl {
         if (noisy && t.sigma > 0) raw *= 1.0 + t.sigma * noise.normal();
         raw = branchless::clamp(raw, k.raw_min, k.raw_max);
         raw_out[n] = raw;
-        value_out[n] = branchless::clamp((raw - k.raw_none) * k.inv_span, 0.0, 1.0);
+        value_out[n] = SensorGroupModel::normaliseWith(raw, g.raw_none, k.inverse_span);
       }
     }
   }
@@ -1023,8 +1023,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       k.purpose = purposeKey(g.name);
       k.raw_min = std::min(g.table.value.front(), g.table.value.back());
       k.raw_max = std::max(g.table.value.front(), g.table.value.back());
-      k.raw_none = g.raw_none;
-      k.inv_span = 1.0 / (g.raw_full - g.raw_none);
+      k.inverse_span = g.inverseSpan();
       k.ray_m = g.rayLength_m();
       k.ray_horizontal_m = k.ray_m * k.cos_elevation;
       consts.push_back(std::move(k));

@@ -78,9 +78,12 @@ struct SensorGroupModel {
   double raw_full = 1.0;
 
   double rayLength_m() const { return table.input.back(); }
-  // (raw - raw_none) / (raw_full - raw_none), clamped to [0, 1].
-  double normalise(double raw) const {
-    return std::clamp((raw - raw_none) / (raw_full - raw_none), 0.0, 1.0);
+  // (raw - raw_none) / (raw_full - raw_none), clamped to [0, 1], computed as (raw - raw_none)
+  // times inverseSpan(); sensing keeps the inverse per group and calls normaliseWith.
+  double normalise(double raw) const { return normaliseWith(raw, raw_none, inverseSpan()); }
+  double inverseSpan() const { return 1.0 / (raw_full - raw_none); }
+  static double normaliseWith(double raw, double raw_none, double inverse_span) {
+    return branchless::clamp((raw - raw_none) * inverse_span, 0.0, 1.0);
   }
 };
 
