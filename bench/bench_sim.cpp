@@ -25,13 +25,18 @@ World makeWorld(int robots) {
   return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
 }
 
+// Robots x iterations as items and as the robot_steps_per_s rate bench/run prints.
+void reportRobotSteps(benchmark::State& state) {
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.counters["robot_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+}
+
 void fullStep(benchmark::State& state) {
   World world = makeWorld(static_cast<int>(state.range(0)));
   for (int k = 0; k < 20; ++k) world.step();  // warm-up
   for (auto _ : state) world.step();
-  state.SetItemsProcessed(state.iterations() * state.range(0));
-  state.counters["robot_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+  reportRobotSteps(state);
 }
 
 void senseOnly(benchmark::State& state) {
@@ -41,9 +46,7 @@ void senseOnly(benchmark::State& state) {
     for (int i = 0; i < static_cast<int>(world.robotCount()); ++i) world.setCommand(i, {0.3, 0.35});
     world.act();
   }
-  state.SetItemsProcessed(state.iterations() * state.range(0));
-  state.counters["robot_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+  reportRobotSteps(state);
 }
 
 // The full step with each phase timed by the steady clock: where a robot-step's time goes.
@@ -71,8 +74,7 @@ void phases(benchmark::State& state) {
   state.counters["sense_ns"] = perRobotStep(sense);
   state.counters["decide_ns"] = perRobotStep(decide);
   state.counters["act_ns"] = perRobotStep(act);
-  state.counters["robot_steps_per_s"] =
-      benchmark::Counter(robot_steps, benchmark::Counter::kIsRate);
+  reportRobotSteps(state);
 }
 
 }  // namespace
