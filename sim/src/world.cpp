@@ -348,9 +348,30 @@ struct World::Impl {
   };
 
   std::vector<LightIndex> light_index;  // per light
+  // Each box shrunk on every side by the largest sensor offset R (and a margin for rounding):
+  // when the segment from a robot's centre to a light crosses a box's core, the segment from
+  // every sensor within R of the centre crosses the box itself. (A sensor at s and the centre
+  // p see the light L along s + t (L - s) and p + t (L - p), never farther apart than
+  // (1 - t) R <= R, so where the centre's segment is in the core, the sensor's is in the box.)
+  // has_core: whether the box is larger than 2 R both ways.
+  std::vector<BoxFrame> cores;
+  std::vector<char> has_core;
+  // Per robot and light (robot * lights + light): the box whose core cut the robot off from
+  // the light when it was last sensed, or kNoBox. A hint only: sensing tests it again.
+  static constexpr std::uint32_t kNoBox = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> blocker;
 
   void buildLightIndex() {
     light_index.clear();
+    cores.clear();
+    has_core.clear();
+    const double shrink_m = max_sensor_offset_m * (1 + 1e-9) + 1e-9;
+    for (BoxFrame core : frames) {
+      core.hx -= shrink_m;
+      core.hy -= shrink_m;
+      has_core.push_back(core.hx > 0 && core.hy > 0);
+      cores.push_back(core);
+    }
     for (const Light& light : def.lights) {
       LightIndex li;
       li.x = light.x_m;
@@ -565,6 +586,7 @@ struct World::Impl {
     // Boxes that may occlude a light from the robot: for light l, occluders[end[l-1] .. end[l]).
     std::vector<std::uint32_t> occluders;
     std::vector<std::size_t> end;
+    std::vector<char> shadowed;    // per light: every sensor is cut off from it (see blocker)
     std::vector<double> stimulus;  // per sensor of the group being read
   };
 
@@ -626,7 +648,10 @@ struct World::Impl {
       near.occluders.reserve(def.boxes.size() * def.lights.size());
     }
     if (near.discs.capacity() < robots.size()) near.discs.reserve(robots.size());
-    if (near.end.capacity() < def.lights.size()) near.end.reserve(def.lights.size());
+    if (near.end.capacity() < def.lights.size()) {
+      near.end.reserve(def.lights.size());
+      near.shadowed.reserve(def.lights.size());
+    }
     bool near_ready = false, occluders_ready = false;
     for (std::size_t gi = 0; gi < groups.size(); ++gi) {
       const SensorGroupModel& g = groups[gi];
@@ -654,9 +679,21 @@ struct World::Impl {
         if (g.occlusion && !occluders_ready) {
           near.occluders.clear();
           near.end.clear();
+          near.shadowed.clear();
           for (std::size_t l = 0; l < def.lights.size(); ++l) {
-            occluderCandidates(l, px, py, near.occluders);
+            // The box whose core cut this robot off from the light last tick most likely
+            // still does (robots move millimetres per tick): then there is no need for the
+            // candidates (gathering them took about 150 of a robot's 900 ns of sensing in the
+            // benchmark at 10,000 robots, where most robots are in some box's shadow).
+            std::uint32_t& hint = blocker[i * def.lights.size() + l];
+            const bool kept = hint != kNoBox && coreBlocks(l, px, py, hint);
+            if (!kept) {
+              const std::size_t begin = near.occluders.size();
+              occluderCandidates(l, px, py, near.occluders);
+              hint = coreBlocker(l, px, py, near.occluders, begin);
+            }
             near.end.push_back(near.occluders.size());
+            near.shadowed.push_back(hint != kNoBox);
           }
           occluders_ready = true;
         }
@@ -684,6 +721,24 @@ struct World::Impl {
     }
   }
 
+  // Whether the segment from (x, y) to light l crosses the core of box b: then no sensor of a
+  // robot centred there sees the light directly.
+  bool coreBlocks(std::size_t l, double x, double y, std::uint32_t b) const {
+    if (!has_core[b]) return false;
+    const double lx = def.lights[l].x_m - x, ly = def.lights[l].y_m - y;
+    const double dh = length(lx, ly);
+    return dh > 0 && rayBox(x, y, lx / dh, ly / dh, cores[b]) <= dh;
+  }
+  // The first of the candidate boxes candidates[begin ..] whose core the segment from (x, y)
+  // to light l crosses, or kNoBox.
+  std::uint32_t coreBlocker(std::size_t l, double x, double y,
+                            const std::vector<std::uint32_t>& candidates, std::size_t begin) const {
+    for (std::size_t k = begin; k < candidates.size(); ++k) {
+      if (coreBlocks(l, x, y, candidates[k])) return candidates[k];
+    }
+    return kNoBox;
+  }
+
   // Irradiance at a sensor with axis (nx, ny): ambient_irradiance plus, over lights,
   // att * (ambient + intensity * max(0, N.L)); boxes among the robot's occluder candidates
   // (null: no occlusion) that cross the segment to a light remove its direct term. A box that
@@ -702,7 +757,10 @@ struct World::Impl {
       double direct = branchless::select(
           d > 0, light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0), 0.0);
       const std::size_t begin = li && occluders ? occluders->end[li - 1] : 0;
-      if (occluders && begin < occluders->end[li] && direct > 0) {
+      if (occluders && occluders->shadowed[li] && direct > 0) {
+        // (where the sensor is right below the light, nothing blocks it, as in the loop)
+        if (length(lx, ly) > 0) direct = 0.0;
+      } else if (occluders && begin < occluders->end[li] && direct > 0) {
         const double dh = length(lx, ly);
         const double ux = dh > 0 ? lx / dh : 0.0, uy = dh > 0 ? ly / dh : 0.0;
         auto& boxes = occluders->occluders;
@@ -1006,6 +1064,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   s.robots.push_back(std::move(r));
   s.previous.push_back(pose);
   s.trig.emplace_back();
+  s.blocker.resize(s.robots.size() * s.def.lights.size(), Impl::kNoBox);
   s.robot_events.emplace_back();
   auto& consts = s.constants[model.get()];
   if (consts.empty()) {
@@ -1052,6 +1111,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   if (s.overlap(id) > s.def.tolerance_m) {
     s.robots.pop_back();
     s.trig.pop_back();
+    s.blocker.resize(s.robots.size() * s.def.lights.size());
     s.previous.pop_back();
     s.robot_events.pop_back();
     s.robot_constants.pop_back();

@@ -528,7 +528,10 @@ TEST_CASE("light occlusion of offset sensors agrees with testing every box", "[s
   // the light, boxes inflated by the sensor offset); compare every reading with the direct term
   // summed over lights that segmentBlocked (itself checked against an exact test above) leaves
   // in sight. Sensors 0.03 m ahead of the robot's centre; lights in the sensors' plane, some on
-  // a box or next to one, so that all the index's cases are exercised.
+  // a box or next to one, so that all the index's cases are exercised. Over 30 ticks (robots
+  // drive up to 12 cm, into shadows and out):
+  // a robot whose centre is cut off from a light by a box's core (the box shrunk by the sensor
+  // offset) skips the per-sensor tests, and the box is kept as a hint for its next tick.
   RandomStream rng(7, 0, 0, "occluder-index-test");
   const Json model = oneSensorModel("light", "light", Json::parse("[[0, 0, 0], [100, 100, 0]]"),
                                     0.03, 0.0329, 0.002);
@@ -559,34 +562,45 @@ TEST_CASE("light occlusion of offset sensors agrees with testing every box", "[s
         // overlaps a box or another robot: skip it
       }
     }
-    rig.world.sense();
-    for (std::size_t k = 0; k < poses.size(); ++k) {
-      const Pose& p = poses[k];
-      const double ax = std::cos(p.yaw_rad), ay = std::sin(p.yaw_rad);
-      const double sx = p.x_m + 0.03 * ax, sy = p.y_m + 0.03 * ay;
-      double expected = 0.0;
-      for (const Light& light : def.lights) {
-        const double lx = light.x_m - sx, ly = light.y_m - sy;
-        const double d = std::sqrt(lx * lx + ly * ly);
-        const double direct = d > 0 ? std::max(0.0, (ax * lx + ay * ly) / d) : 0.0;
-        if (direct <= 0) continue;
-        if (rig.world.segmentBlocked(sx, sy, light.x_m, light.y_m)) {
-          ++blocked_terms;
-        } else {
-          ++open_terms;
-          expected += direct;
+    // Several ticks, the robots driving on, so that the hint kept from one tick to the next
+    // (the box that cut a robot off last tick) is both kept and dropped.
+    for (int tick = 0; tick < 30; ++tick) {
+      rig.world.sense();
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        const Pose& p = rig.world.robot(static_cast<int>(k)).pose;
+        const double ax = std::cos(p.yaw_rad), ay = std::sin(p.yaw_rad);
+        const double sx = p.x_m + 0.03 * ax, sy = p.y_m + 0.03 * ay;
+        double expected = 0.0;
+        for (const Light& light : def.lights) {
+          const double lx = light.x_m - sx, ly = light.y_m - sy;
+          const double d = std::sqrt(lx * lx + ly * ly);
+          const double direct = d > 0 ? std::max(0.0, (ax * lx + ay * ly) / d) : 0.0;
+          if (direct <= 0) continue;
+          if (rig.world.segmentBlocked(sx, sy, light.x_m, light.y_m)) {
+            ++blocked_terms;
+          } else {
+            ++open_terms;
+            expected += direct;
+          }
+        }
+        const double got = rig.world.robot(static_cast<int>(k)).percept.group("light").raw[0];
+        ++checked;
+        if (std::abs(got - expected) > 1e-9) {
+          ++mismatches;
+          UNSCOPED_INFO("trial " << trial << " tick " << tick << " robot " << k << ": " << got
+                                 << " vs " << expected);
         }
       }
-      const double got = rig.world.robot(static_cast<int>(k)).percept.group("light").raw[0];
-      ++checked;
-      if (std::abs(got - expected) > 1e-9) {
-        ++mismatches;
-        UNSCOPED_INFO("trial " << trial << " robot " << k << ": " << got << " vs " << expected);
+      rig.world.decide();
+      // Straight on or turning (up to 4 mm per tick, as in any run).
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        rig.world.setCommand(static_cast<int>(k), {1.0, k % 3 == 0 ? 1.0 : -0.5});
       }
+      rig.world.act();
     }
   }
   CHECK(mismatches == 0);
-  CHECK(checked > 1500);
+  CHECK(checked > 40000);
   CHECK(blocked_terms > 300);  // the sample exercises both answers
   CHECK(open_terms > 300);
 }
