@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "vehicles/core/errors.h"
+#include "vehicles/core/prefetch.h"
 
 namespace vehicles {
 
@@ -30,6 +31,10 @@ struct Edge {
 };
 
 constexpr NodeId kNoNode = static_cast<NodeId>(-1);
+
+// What Controller::prefetch asks for of each behaviour or arbiter object: its first lines,
+// where the small ones keep all their parameters and state.
+constexpr std::size_t kObjectBytes = 128;
 
 class Builder : public BuildContext {
  public:
@@ -413,6 +418,23 @@ void Controller::step(const Percept& percept, Decision& out) {
   }
   if (!active) {
     for (auto& c : out.contributions) c.weight = 0.0;
+  }
+}
+
+void Controller::prefetch() const {
+  const Impl& s = *impl_;
+  prefetchBytes(s.nodes.data(), s.nodes.size() * sizeof(Node));
+  prefetchBytes(s.cache.data(), s.cache.size() * sizeof(Arbitration));
+  prefetchBytes(s.evaluated_in.data(), s.evaluated_in.size() * sizeof(std::uint64_t));
+  prefetchBytes(s.in_progress.data(), s.in_progress.size());
+  // (the node and cache entries read here are the lines just asked for: one wait, for them all)
+  for (const Node& node : s.nodes) {
+    prefetchBytes(
+        node.behavior ? static_cast<const void*>(node.behavior.get()) : node.arbiter.get(),
+        kObjectBytes);
+  }
+  for (const Arbitration& a : s.cache) {
+    prefetchBytes(a.contributions.data(), a.contributions.size() * sizeof(Contribution));
   }
 }
 

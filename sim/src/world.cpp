@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "vehicles/core/errors.h"
+#include "vehicles/core/prefetch.h"
 #include "vehicles/core/random.h"
 
 namespace vehicles::sim {
@@ -19,6 +20,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// How many robots ahead sensing and deciding ask for a robot's memory (see prefetchSense).
+constexpr std::size_t kPrefetchAhead = 2;
 
 // --- a fixed pool of worker threads for the parallel phases ---------------------------------
 
@@ -627,6 +630,36 @@ struct World::Impl {
     });
   }
 
+  // Prefetch hints (vehicles/core/prefetch.h) for robot i's sensing and deciding, given while
+  // an earlier robot is worked on: in a large world each robot's percept, controller state,
+  // grid cells and light bin are far from the previous robot's, and waiting for them took
+  // about a third of the step at 10,000 robots.
+  void prefetchSense(std::size_t i) const {
+    for (SensorGroup* g : robot_groups[i]) {
+      prefetchForWrite(g->value.data());
+      prefetchForWrite(g->raw.data());
+    }
+    // The rows of the grid cells gatherNear reads, and the light's bin.
+    const RobotState& r = robots[i];
+    const double reach = max_reach_m * (1 + 1e-9) + 1e-9 + max_radius_m;
+    const double x = r.pose.x_m, y = r.pose.y_m;
+    for (const Grid* g : {&box_grid, &robot_grid}) {
+      const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
+      for (int row = ya; row <= yb; ++row) prefetchBytes(&g->start[g->cell(xa, row)], 0);
+    }
+    for (const LightIndex& li : light_index) {
+      prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (an empty bin: past the end)
+    }
+  }
+  void prefetchDecide(std::size_t i) const {
+    const RobotState& r = robots[i];
+    r.controller.prefetch();
+    for (const SensorGroup* g : robot_groups[i]) {
+      for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
+    }
+    prefetchBytes(r.decision.contributions.data(), 0);
+  }
+
   void senseRobot(std::size_t i) {
     RobotState& r = robots[i];
     Percept& p = r.percept;
@@ -1136,7 +1169,10 @@ void World::sense() {
     s.grid_discs[k] = {o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m};
   }
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) s.senseRobot(i);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (i + kPrefetchAhead < end) s.prefetchSense(i + kPrefetchAhead);
+      s.senseRobot(i);
+    }
   });
 }
 
@@ -1145,6 +1181,7 @@ void World::decide() {
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       RobotState& r = s.robots[i];
+      if (i + kPrefetchAhead < end) s.prefetchDecide(i + kPrefetchAhead);
       r.controller.step(r.percept, r.decision);  // reuses the decision's storage
       r.command = r.decision.command;
       r.outbox = r.decision.outbox;

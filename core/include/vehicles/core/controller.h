@@ -39,6 +39,12 @@ class Controller {
   // replaced; if the step throws, out is left valid but unspecified.
   void step(const Percept& percept, Decision& out);
   void reset();
+  // A hint, changing no result: asks the processor to start loading the state the next step()
+  // reads (the nodes, their evaluation cache and the behaviour and arbiter objects). A host
+  // stepping many controllers in turn calls it for the one a couple ahead, so that the state
+  // of each, scattered over the heap, arrives while it steps the others (the simulator at
+  // 10,000 robots: about a third less time deciding).
+  void prefetch() const;
 
   // Current state of every state machine, "name=state" joined by ", " (just "state" when there
   // is one); "" when there is none.
