@@ -1,8 +1,9 @@
-// Simulator throughput in robot-steps per second (robots x steps / wall second, one thread):
+// Simulator throughput in robot-steps per second (robots x steps / CPU second, one thread):
 // e-pucks with all 8 IR and 8 light sensors, the radio and the fear + avoid controller, at a
 // constant density of 10 robots per square metre (3 boxes per square metre, one light), for
 // N = 10 ... 10000; the same with sensing only (no decide phase, a fixed command); and the
-// full step timed phase by phase (sense, decide, act: nanoseconds per robot-step).
+// full step timed phase by phase (sense, decide, act: nanoseconds per robot-step). Each
+// iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -25,56 +26,78 @@ World makeWorld(int robots) {
   return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
 }
 
-// Robots x iterations as items and as the robot_steps_per_s rate bench/run prints.
-void reportRobotSteps(benchmark::State& state) {
-  state.SetItemsProcessed(state.iterations() * state.range(0));
-  state.counters["robot_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+// Every iteration times the same work: ticks 20 to 119 of a fresh benchmark world (built and
+// warmed up with the timer paused). A world that ran on from one iteration to the next would
+// change as it ran (robots flee the light and crowd at the walls), and with it the cost of a
+// step, so that a figure would depend on how many iterations the library chose.
+constexpr int kWarmUpSteps = 20;
+constexpr int kTimedSteps = 100;
+
+// Runs the benchmark loop: per iteration a fresh, warmed-up world, then timed(world) (which
+// runs kTimedSteps steps), and reports robots x timed steps as items and as the
+// robot_steps_per_s rate bench/run prints.
+template <class Timed>
+void runFreshWorlds(benchmark::State& state, Timed timed) {
+  const int robots = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    World world = makeWorld(robots);
+    for (int k = 0; k < kWarmUpSteps; ++k) world.step();
+    state.ResumeTiming();
+    timed(world);
+    state.PauseTiming();  // (the world's destruction is not timed)
+    { World gone = std::move(world); }
+    state.ResumeTiming();
+  }
+  const auto robot_steps = state.iterations() * kTimedSteps * state.range(0);
+  state.SetItemsProcessed(robot_steps);
+  state.counters["robot_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(robot_steps), benchmark::Counter::kIsRate);
 }
 
 void fullStep(benchmark::State& state) {
-  World world = makeWorld(static_cast<int>(state.range(0)));
-  for (int k = 0; k < 20; ++k) world.step();  // warm-up
-  for (auto _ : state) world.step();
-  reportRobotSteps(state);
+  runFreshWorlds(state, [](World& world) {
+    for (int k = 0; k < kTimedSteps; ++k) world.step();
+  });
 }
 
 void senseOnly(benchmark::State& state) {
-  World world = makeWorld(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    world.sense();
-    for (int i = 0; i < static_cast<int>(world.robotCount()); ++i) world.setCommand(i, {0.3, 0.35});
-    world.act();
-  }
-  reportRobotSteps(state);
+  runFreshWorlds(state, [](World& world) {
+    for (int k = 0; k < kTimedSteps; ++k) {
+      world.sense();
+      for (int i = 0; i < static_cast<int>(world.robotCount()); ++i) {
+        world.setCommand(i, {0.3, 0.35});
+      }
+      world.act();
+    }
+  });
 }
 
 // The full step with each phase timed by the steady clock: where a robot-step's time goes.
 void phases(benchmark::State& state) {
-  World world = makeWorld(static_cast<int>(state.range(0)));
-  for (int k = 0; k < 20; ++k) world.step();  // warm-up
   using Clock = std::chrono::steady_clock;
   Clock::duration sense{}, decide{}, act{};
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    world.sense();
-    const auto t1 = Clock::now();
-    world.decide();
-    const auto t2 = Clock::now();
-    world.act();
-    const auto t3 = Clock::now();
-    sense += t1 - t0;
-    decide += t2 - t1;
-    act += t3 - t2;
-  }
-  const double robot_steps = static_cast<double>(state.iterations() * state.range(0));
+  runFreshWorlds(state, [&](World& world) {
+    for (int k = 0; k < kTimedSteps; ++k) {
+      const auto t0 = Clock::now();
+      world.sense();
+      const auto t1 = Clock::now();
+      world.decide();
+      const auto t2 = Clock::now();
+      world.act();
+      const auto t3 = Clock::now();
+      sense += t1 - t0;
+      decide += t2 - t1;
+      act += t3 - t2;
+    }
+  });
+  const double robot_steps = static_cast<double>(state.iterations() * kTimedSteps * state.range(0));
   auto perRobotStep = [&](Clock::duration d) {
     return std::chrono::duration<double, std::nano>(d).count() / robot_steps;
   };
   state.counters["sense_ns"] = perRobotStep(sense);
   state.counters["decide_ns"] = perRobotStep(decide);
   state.counters["act_ns"] = perRobotStep(act);
-  reportRobotSteps(state);
 }
 
 }  // namespace
