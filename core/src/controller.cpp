@@ -421,20 +421,24 @@ void Controller::step(const Percept& percept, Decision& out) {
   }
 }
 
-void Controller::prefetch() const {
+void Controller::prefetch(int stage) const {
   const Impl& s = *impl_;
-  prefetchBytes(s.nodes.data(), s.nodes.size() * sizeof(Node));
-  prefetchBytes(s.cache.data(), s.cache.size() * sizeof(Arbitration));
-  prefetchBytes(s.evaluated_in.data(), s.evaluated_in.size() * sizeof(std::uint64_t));
-  prefetchBytes(s.in_progress.data(), s.in_progress.size());
-  // (the node and cache entries read here are the lines just asked for: one wait, for them all)
-  for (const Node& node : s.nodes) {
-    prefetchBytes(
-        node.behavior ? static_cast<const void*>(node.behavior.get()) : node.arbiter.get(),
-        kObjectBytes);
-  }
-  for (const Arbitration& a : s.cache) {
-    prefetchBytes(a.contributions.data(), a.contributions.size() * sizeof(Contribution));
+  if (stage <= 0) {
+    prefetchBytes(&s, sizeof(Impl));
+  } else if (stage == 1) {
+    prefetchBytes(s.nodes.data(), s.nodes.size() * sizeof(Node));
+    prefetchBytes(s.cache.data(), s.cache.size() * sizeof(Arbitration));
+    prefetchBytes(s.evaluated_in.data(), s.evaluated_in.size() * sizeof(std::uint64_t));
+    prefetchBytes(s.in_progress.data(), s.in_progress.size());
+  } else {
+    for (const Node& node : s.nodes) {
+      prefetchBytes(
+          node.behavior ? static_cast<const void*>(node.behavior.get()) : node.arbiter.get(),
+          kObjectBytes);
+    }
+    for (const Arbitration& a : s.cache) {
+      prefetchBytes(a.contributions.data(), a.contributions.size() * sizeof(Contribution));
+    }
   }
 }
 

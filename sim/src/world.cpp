@@ -20,8 +20,19 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// How many robots ahead sensing and deciding ask for a robot's memory (see prefetchSense).
-constexpr std::size_t kPrefetchAhead = 2;
+// Sensing and deciding prefetch a robot's memory in this many stages, the first this many
+// robots ahead (see prefetchSense).
+constexpr int kPrefetchStages = 3;
+
+// Before robot i of [.., end) is worked on: stage k of the prefetch for robot
+// i + kPrefetchStages - k, for each stage k.
+template <class Prefetch>
+void prefetchAhead(std::size_t i, std::size_t end, Prefetch prefetch) {
+  for (int stage = 0; stage < kPrefetchStages; ++stage) {
+    const std::size_t j = i + static_cast<std::size_t>(kPrefetchStages - stage);
+    if (j < end) prefetch(j, stage);
+  }
+}
 
 // --- a fixed pool of worker threads for the parallel phases ---------------------------------
 
@@ -631,33 +642,63 @@ struct World::Impl {
   }
 
   // Prefetch hints (vehicles/core/prefetch.h) for robot i's sensing and deciding, given while
-  // an earlier robot is worked on: in a large world each robot's percept, controller state,
+  // earlier robots are worked on: in a large world each robot's percept, controller state,
   // grid cells and light bin are far from the previous robot's, and waiting for them took
-  // about a third of the step at 10,000 robots.
-  void prefetchSense(std::size_t i) const {
-    for (SensorGroup* g : robot_groups[i]) {
-      prefetchForWrite(g->value.data());
-      prefetchForWrite(g->raw.data());
-    }
-    // The rows of the grid cells gatherNear reads, and the light's bin.
+  // about a third of the step at 10,000 robots. Stage k (0, 1, 2) runs k robots after stage
+  // k - 1 and reads only memory stage k - 1 asked for, so that a hint never waits itself:
+  // stage 0 three robots ahead, stage 2 one robot ahead (prefetchAhead).
+  void prefetchSense(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
-    const double reach = max_reach_m * (1 + 1e-9) + 1e-9 + max_radius_m;
     const double x = r.pose.x_m, y = r.pose.y_m;
-    for (const Grid* g : {&box_grid, &robot_grid}) {
-      const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
-      for (int row = ya; row <= yb; ++row) prefetchBytes(&g->start[g->cell(xa, row)], 0);
-    }
-    for (const LightIndex& li : light_index) {
-      prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (an empty bin: past the end)
+    if (stage == 0) {
+      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
+      // The rows of the grid cells gatherNear reads, and the light's bin.
+      const double reach = max_reach_m * (1 + 1e-9) + 1e-9 + max_radius_m;
+      for (const Grid* g : {&box_grid, &robot_grid}) {
+        const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
+        for (int row = ya; row <= yb; ++row) prefetchBytes(&g->start[g->cell(xa, row)], 0);
+      }
+      for (const LightIndex& li : light_index) prefetchBytes(&li.start[li.bin(x, y)], 0);
+    } else if (stage == 1) {
+      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
+      for (const LightIndex& li : light_index) {
+        prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (empty: past the end)
+      }
+    } else {
+      for (SensorGroup* g : robot_groups[i]) {
+        prefetchForWrite(g->value.data());
+        prefetchForWrite(g->raw.data());
+      }
+      const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
+      box_grid.queryIndex(x - reach, y - reach, x + reach, y + reach,
+                          [&](std::uint32_t k) { prefetchBytes(&frames[box_grid.items[k]], 0); });
+      const double rreach = reach + max_radius_m;
+      const Grid& g = robot_grid;
+      for (int row = g.cy(y - rreach); row <= g.cy(y + rreach); ++row) {
+        const std::uint32_t begin = g.start[g.cell(g.cx(x - rreach), row)];
+        const std::uint32_t end = g.start[g.cell(g.cx(x + rreach), row) + 1];
+        if (begin < end) prefetchBytes(&grid_discs[begin], (end - begin) * sizeof(Disc));
+      }
+      for (const LightIndex& li : light_index) {
+        const int bin = li.bin(x, y);
+        const std::uint32_t count = std::min<std::uint32_t>(li.start[bin + 1] - li.start[bin], 12);
+        if (count > 0) prefetchBytes(&li.entries[li.start[bin]], count * sizeof(LightIndex::Entry));
+      }
     }
   }
-  void prefetchDecide(std::size_t i) const {
+  void prefetchDecide(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
-    r.controller.prefetch();
-    for (const SensorGroup* g : robot_groups[i]) {
-      for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
+    r.controller.prefetch(stage);
+    if (stage == 0) {
+      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
+    } else if (stage == 1) {
+      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
+    } else {
+      for (const SensorGroup* g : robot_groups[i]) {
+        for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
+      }
+      prefetchBytes(r.decision.contributions.data(), 0);
     }
-    prefetchBytes(r.decision.contributions.data(), 0);
   }
 
   void senseRobot(std::size_t i) {
@@ -1170,7 +1211,7 @@ void World::sense() {
   }
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      if (i + kPrefetchAhead < end) s.prefetchSense(i + kPrefetchAhead);
+      prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchSense(j, stage); });
       s.senseRobot(i);
     }
   });
@@ -1181,7 +1222,7 @@ void World::decide() {
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       RobotState& r = s.robots[i];
-      if (i + kPrefetchAhead < end) s.prefetchDecide(i + kPrefetchAhead);
+      prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchDecide(j, stage); });
       r.controller.step(r.percept, r.decision);  // reuses the decision's storage
       r.command = r.decision.command;
       r.outbox = r.decision.outbox;

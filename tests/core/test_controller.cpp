@@ -178,3 +178,31 @@ TEST_CASE("reset returns to the initial state and clears memory", "[controller]"
   CHECK(c.memory().flags.empty());
   CHECK(c.memory().sent.empty());
 }
+
+TEST_CASE("prefetch hints change no decision and step nothing", "[controller]") {
+  // Controller::prefetch only reads (and asks the processor to load) the controller's state:
+  // a controller given every stage's hint before each tick decides exactly as one never given
+  // any, from the first tick (empty traces) on, and no behaviour is stepped by it.
+  Fixture f;
+  const char* config = R"({"behaviors": {
+      "a": {"type": "mock", "left": 0.2, "right": 0.4, "activation": 0.5},
+      "b": {"type": "mock", "left": -0.3, "right": 0.1}},
+    "arbiter": {"type": "weighted", "inputs": ["a", {"type": "subsumption",
+                                                     "layers": ["b", "a"]}]}})";
+  Controller hinted = f.build(config);
+  Controller plain = f.build(config);
+  const Percept percept = testing::PerceptBuilder().build();
+  for (int tick = 0; tick < 3; ++tick) {
+    for (int stage = 0; stage < 3; ++stage) hinted.prefetch(stage);
+    const int calls_a = f.calls("a"), calls_b = f.calls("b");
+    for (int stage = 0; stage < 3; ++stage) hinted.prefetch(stage);
+    CHECK(f.calls("a") == calls_a);
+    CHECK(f.calls("b") == calls_b);
+    const Decision h = hinted.step(percept);
+    const Decision p = plain.step(percept);
+    CHECK(h.command == p.command);
+    CHECK(h.activation == p.activation);
+    CHECK(h.contributions == p.contributions);
+    CHECK(h.winner == p.winner);
+  }
+}

@@ -40,11 +40,13 @@ class Controller {
   void step(const Percept& percept, Decision& out);
   void reset();
   // A hint, changing no result: asks the processor to start loading the state the next step()
-  // reads (the nodes, their evaluation cache and the behaviour and arbiter objects). A host
-  // stepping many controllers in turn calls it for the one a couple ahead, so that the state
-  // of each, scattered over the heap, arrives while it steps the others (the simulator at
-  // 10,000 robots: about a third less time deciding).
-  void prefetch() const;
+  // reads, so that a host stepping many controllers in turn need not wait for each one's
+  // state, scattered over the heap (the simulator at 10,000 robots decides in about half the
+  // time). In three stages, each reading only what the one before asked for: stage 0 the
+  // controller's own object, 1 its node and evaluation-cache arrays, 2 the behaviour and
+  // arbiter objects and the cached traces. Call stage 0 for the controller three ahead,
+  // stage 1 for the one two ahead and stage 2 for the next.
+  void prefetch(int stage) const;
 
   // Current state of every state machine, "name=state" joined by ", " (just "state" when there
   // is one); "" when there is none.
