@@ -643,9 +643,9 @@ struct World::Impl {
 
   // Prefetch hints (vehicles/core/prefetch.h) for robot i's sensing and deciding, given while
   // earlier robots are worked on: in a large world each robot's percept, controller state,
-  // grid cells and light bin are far from the previous robot's, and waiting for them took
-  // about a third of the step at 10,000 robots. Stage k (0, 1, 2) runs k robots after stage
-  // k - 1 and reads only memory stage k - 1 asked for, so that a hint never waits itself:
+  // grid cells and light bin are far from the previous robot's (with the hints, 1432 -> 1127
+  // ns per robot-step at 10,000 robots). Stage k (0, 1, 2) comes one robot after stage k - 1
+  // and reads only memory that stage k - 1 asked for, so that a hint never waits itself:
   // stage 0 three robots ahead, stage 2 one robot ahead (prefetchAhead).
   void prefetchSense(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
