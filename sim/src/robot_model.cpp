@@ -66,14 +66,14 @@ SensorGroupModel readGroup(const std::string& name, const Json& v, const JsonPoi
                       "no such key");
   }
   g.table = readTable(v["lookup_table"], at / "lookup_table");
-  if (g.kind == SensorKind::Proximity && !(g.table.input.front() >= 0.0)) {
+  if (g.kind == SensorKind::Proximity && !(g.table.input().front() >= 0.0)) {
     throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(),
                       "distances >= 0 for a proximity sensor", describe(v["lookup_table"][0][0]));
   }
   // Proximity: nothing at the ray's end, full at the nearest distance; light the other way.
   const bool proximity = g.kind == SensorKind::Proximity;
-  g.raw_none = proximity ? g.table.value.back() : g.table.value.front();
-  g.raw_full = proximity ? g.table.value.front() : g.table.value.back();
+  g.raw_none = proximity ? g.table.value().back() : g.table.value().front();
+  g.raw_full = proximity ? g.table.value().front() : g.table.value().back();
   if (g.raw_none == g.raw_full) {
     throw ConfigError("", (at / "lookup_table").to_string(),
                       "a table whose end values differ (they define normalisation)",

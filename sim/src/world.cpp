@@ -1154,8 +1154,8 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       k.cos_elevation = std::cos(g.elevation_rad);
       k.tan_elevation = std::tan(g.elevation_rad);
       k.purpose = purposeKey(g.name);
-      k.raw_min = std::min(g.table.value.front(), g.table.value.back());
-      k.raw_max = std::max(g.table.value.front(), g.table.value.back());
+      k.raw_min = std::min(g.table.value().front(), g.table.value().back());
+      k.raw_max = std::max(g.table.value().front(), g.table.value().back());
       k.inverse_span = g.inverseSpan();
       k.ray_m = g.rayLength_m();
       k.ray_horizontal_m = k.ray_m * k.cos_elevation;

@@ -236,6 +236,22 @@ TEST_CASE("IR with nothing in range reads 67.19, normalised 0", "[sensors]") {
   CHECK_THAT(g.value[0], WithinAbs(0.0, 1e-12));
 }
 
+TEST_CASE("a lookup table checks its rows when built, and a default one is the identity",
+          "[sensors]") {
+  // The rows are private behind this constructor, so that the slopes it stores always agree
+  // with them and no table is empty.
+  const LookupTable identity;
+  CHECK(identity.at(0.25).value == 0.25);
+  CHECK(identity.at(2.0).value == 1.0);
+  CHECK(identity.at(0.5).sigma == 0.0);
+  CHECK_THROWS_AS(LookupTable({0.0}, {1.0}, {0.0}), std::invalid_argument);
+  CHECK_THROWS_AS(LookupTable({0.0, 1.0}, {1.0, 2.0}, {0.0}), std::invalid_argument);
+  CHECK_THROWS_AS(LookupTable({0.0, 1.0, 1.0}, {1.0, 2.0, 3.0}, {0, 0, 0}), std::invalid_argument);
+  const LookupTable t({0.0, 2.0}, {10.0, 0.0}, {0.1, 0.3});
+  CHECK(t.at(0.5).value == 7.5);
+  CHECK_THAT(t.at(1.0).sigma, WithinAbs(0.2, 1e-15));
+}
+
 TEST_CASE("IR clamps at the table ends", "[sensors]") {
   SECTION("the lookup table clamps outside its inputs") {
     const RobotModel m = robotModelFromJson(irProbe(), "");

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,23 +17,29 @@ namespace vehicles::sim {
 // A sensor's response: raw value and relative noise sigma as functions of the stimulus (distance
 // for proximity sensors, irradiance for light sensors), linearly interpolated between rows and
 // clamped to the end rows.
-struct LookupTable {
-  std::vector<double> input;  // strictly increasing
-  std::vector<double> value;
-  std::vector<double> noise;  // relative standard deviation of the value
-  // Per row k < size - 1: d value / d input and d noise / d input towards row k + 1 (set by the
-  // constructor, so that reading the table divides nothing).
-  std::vector<double> value_slope, noise_slope;
-
-  LookupTable() = default;
+class LookupTable {
+ public:
+  // The identity on [0, 1] without noise (rows [0, 0, 0] and [1, 1, 0]).
+  LookupTable() : LookupTable({0.0, 1.0}, {0.0, 1.0}, {0.0, 0.0}) {}
+  // Rows (inputs[k], values[k], noises[k]); noises are relative standard deviations of the
+  // value. Throws std::invalid_argument unless there are at least 2 rows, the three lists are
+  // equally long and the inputs strictly increase.
   LookupTable(std::vector<double> inputs, std::vector<double> values, std::vector<double> noises)
-      : input(std::move(inputs)), value(std::move(values)), noise(std::move(noises)) {
-    for (std::size_t k = 0; k + 1 < input.size(); ++k) {
-      const double width = input[k + 1] - input[k];
-      value_slope.push_back((value[k + 1] - value[k]) / width);
-      noise_slope.push_back((noise[k + 1] - noise[k]) / width);
+      : input_(std::move(inputs)), value_(std::move(values)), noise_(std::move(noises)) {
+    if (input_.size() < 2 || value_.size() != input_.size() || noise_.size() != input_.size()) {
+      throw std::invalid_argument("a lookup table needs at least 2 rows of input, value, noise");
+    }
+    for (std::size_t k = 0; k + 1 < input_.size(); ++k) {
+      const double width = input_[k + 1] - input_[k];
+      if (!(width > 0)) throw std::invalid_argument("lookup table inputs must increase");
+      value_slope_.push_back((value_[k + 1] - value_[k]) / width);
+      noise_slope_.push_back((noise_[k + 1] - noise_[k]) / width);
     }
   }
+
+  const std::vector<double>& input() const { return input_; }  // strictly increasing
+  const std::vector<double>& value() const { return value_; }
+  const std::vector<double>& noise() const { return noise_; }
 
   struct Sample {
     double value;
@@ -43,15 +50,21 @@ struct LookupTable {
   // are short); the first row is exact at the low end (dx = 0), the last row a select.
   Sample at(double x) const {
     namespace bl = branchless;
-    const std::size_t last = input.size() - 1;
-    const double xc = bl::clamp(x, input.front(), input[last]);
+    const std::size_t last = input_.size() - 1;
+    const double xc = bl::clamp(x, input_.front(), input_[last]);
     std::size_t lo = 0;
-    for (std::size_t k = 1; k < last; ++k) lo += input[k] <= xc;
-    const double dx = xc - input[lo];
-    const bool beyond = xc >= input[last];
-    return {bl::select(beyond, value[last], value[lo] + dx * value_slope[lo]),
-            bl::select(beyond, noise[last], noise[lo] + dx * noise_slope[lo])};
+    for (std::size_t k = 1; k < last; ++k) lo += input_[k] <= xc;
+    const double dx = xc - input_[lo];
+    const bool beyond = xc >= input_[last];
+    return {bl::select(beyond, value_[last], value_[lo] + dx * value_slope_[lo]),
+            bl::select(beyond, noise_[last], noise_[lo] + dx * noise_slope_[lo])};
   }
+
+ private:
+  // The rows, and per row k < size - 1 d value / d input and d noise / d input towards row
+  // k + 1 (so that reading the table divides nothing). Private, so that they always agree.
+  std::vector<double> input_, value_, noise_;
+  std::vector<double> value_slope_, noise_slope_;
 };
 
 enum class SensorKind { Proximity, Light };
@@ -77,7 +90,7 @@ struct SensorGroupModel {
   double raw_none = 0.0;
   double raw_full = 1.0;
 
-  double rayLength_m() const { return table.input.back(); }
+  double rayLength_m() const { return table.input().back(); }
   // (raw - raw_none) / (raw_full - raw_none), clamped to [0, 1], computed as (raw - raw_none)
   // times inverseSpan(); sensing keeps the inverse per group and calls normaliseWith.
   double normalise(double raw) const { return normaliseWith(raw, raw_none, inverseSpan()); }
