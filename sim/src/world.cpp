@@ -161,8 +161,7 @@ double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
   const double py = -s * (ox - b.x) + c * (oy - b.y);
   const double qx = c * dx + s * dy, qy = -s * dx + c * dy;
   const double hx = b.hx, hy = b.hy;
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  double t0 = 0.0, t1 = inf;
+  double t0 = 0.0, t1 = kInf;
   // Each axis narrows [t0, t1] to its slab; a ray parallel to a slab is inside it everywhere
   // or nowhere. Selects, not branches (see rayDisc).
   for (int axis = 0; axis < 2; ++axis) {
@@ -171,12 +170,12 @@ double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
     const double a = (-h - p) * inv_q, z = (h - p) * inv_q;
     const bool parallel = std::abs(q) < 1e-300, inside = !((p < -h) | (p > h));
     namespace bl = branchless;
-    const double lo = bl::select(parallel, bl::select(inside, -inf, inf), bl::min(a, z));
-    const double hi = bl::select(parallel, bl::select(inside, inf, -inf), bl::max(a, z));
+    const double lo = bl::select(parallel, bl::select(inside, -kInf, kInf), bl::min(a, z));
+    const double hi = bl::select(parallel, bl::select(inside, kInf, -kInf), bl::max(a, z));
     t0 = bl::max(t0, lo);
     t1 = bl::min(t1, hi);
   }
-  return branchless::select(t0 > t1, inf, t0);
+  return branchless::select(t0 > t1, kInf, t0);
 }
 
 // Closest point of the box to (x, y): returns the push-out vector needed to keep a disc of
@@ -618,14 +617,18 @@ struct World::Impl {
     return best;
   }
 
-  // Every box and robot a proximity ray of robot i may reach: within the largest sensor offset
-  // plus ray length of its centre (the same hits as a grid query per ray, in one query).
+  // How far from a robot's centre its proximity rays may reach: the largest sensor offset plus
+  // ray length, padded for rounding (robots within it are those within it plus their radius).
+  double proximityReach_m() const { return max_reach_m * (1 + 1e-9) + 1e-9; }
+
+  // Every box and robot a proximity ray of robot i may reach (the same hits as a grid query per
+  // ray, in one query).
   void gatherNear(std::size_t i, SenseScratch& near) const {
     const RobotState& r = robots[i];
     near.box_ids.clear();
     near.boxes.clear();
     near.discs.clear();
-    const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
+    const double reach = proximityReach_m();
     const double x = r.pose.x_m, y = r.pose.y_m;
     near.walls =
         !(x - reach > 0 && x + reach < def.width_m && y - reach > 0 && y + reach < def.height_m);
@@ -653,7 +656,7 @@ struct World::Impl {
     if (stage == 0) {
       prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
       // The rows of the grid cells gatherNear reads, and the light's bin.
-      const double reach = max_reach_m * (1 + 1e-9) + 1e-9 + max_radius_m;
+      const double reach = proximityReach_m() + max_radius_m;
       for (const Grid* g : {&box_grid, &robot_grid}) {
         const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
         for (int row = ya; row <= yb; ++row) prefetchBytes(&g->start[g->cell(xa, row)], 0);
@@ -669,7 +672,7 @@ struct World::Impl {
         prefetchForWrite(g->value.data());
         prefetchForWrite(g->raw.data());
       }
-      const double reach = max_reach_m * (1 + 1e-9) + 1e-9;
+      const double reach = proximityReach_m();
       box_grid.queryIndex(x - reach, y - reach, x + reach, y + reach,
                           [&](std::uint32_t k) { prefetchBytes(&frames[box_grid.items[k]], 0); });
       const double rreach = reach + max_radius_m;
@@ -760,11 +763,13 @@ struct World::Impl {
             // candidates (gathering them took about 150 of a robot's 900 ns of sensing in the
             // benchmark at 10,000 robots, where most robots are in some box's shadow).
             std::uint32_t& hint = blocker[i * def.lights.size() + l];
-            const bool kept = hint != kNoBox && coreBlocks(l, px, py, hint);
+            double ux = 0.0, uy = 0.0, dh = 0.0;
+            const bool aside = towardLight(l, px, py, ux, uy, dh);
+            const bool kept = aside && hint != kNoBox && coreCrossed(hint, px, py, ux, uy, dh);
             if (!kept) {
               const std::size_t begin = near.occluders.size();
               occluderCandidates(l, px, py, near.occluders);
-              hint = coreBlocker(l, px, py, near.occluders, begin);
+              hint = aside ? coreBlocker(px, py, ux, uy, dh, near.occluders, begin) : kNoBox;
             }
             near.end.push_back(near.occluders.size());
             near.shadowed.push_back(hint != kNoBox);
@@ -795,20 +800,27 @@ struct World::Impl {
     }
   }
 
-  // Whether the segment from (x, y) to light l crosses the core of box b: then no sensor of a
-  // robot centred there sees the light directly.
-  bool coreBlocks(std::size_t l, double x, double y, std::uint32_t b) const {
-    if (!has_core[b]) return false;
+  // The segment from (x, y) to light l, horizontally: unit direction (ux, uy) and length dh;
+  // false when (x, y) is right below the light (no direction, and nothing can block it).
+  bool towardLight(std::size_t l, double x, double y, double& ux, double& uy, double& dh) const {
     const double lx = def.lights[l].x_m - x, ly = def.lights[l].y_m - y;
-    const double dh = length(lx, ly);
-    return dh > 0 && rayBox(x, y, lx / dh, ly / dh, cores[b]) <= dh;
+    dh = length(lx, ly);
+    if (!(dh > 0)) return false;
+    ux = lx / dh;
+    uy = ly / dh;
+    return true;
   }
-  // The first of the candidate boxes candidates[begin ..] whose core the segment from (x, y)
-  // to light l crosses, or kNoBox.
-  std::uint32_t coreBlocker(std::size_t l, double x, double y,
+  // Whether that segment, from (x, y), crosses the core of box b: then no sensor of a robot
+  // centred there sees the light directly.
+  bool coreCrossed(std::uint32_t b, double x, double y, double ux, double uy, double dh) const {
+    return has_core[b] && rayBox(x, y, ux, uy, cores[b]) <= dh;
+  }
+  // The first of the candidate boxes candidates[begin ..] whose core the segment crosses, or
+  // kNoBox.
+  std::uint32_t coreBlocker(double x, double y, double ux, double uy, double dh,
                             const std::vector<std::uint32_t>& candidates, std::size_t begin) const {
     for (std::size_t k = begin; k < candidates.size(); ++k) {
-      if (coreBlocks(l, x, y, candidates[k])) return candidates[k];
+      if (coreCrossed(candidates[k], x, y, ux, uy, dh)) return candidates[k];
     }
     return kNoBox;
   }
@@ -831,18 +843,17 @@ struct World::Impl {
       double direct = branchless::select(
           d > 0, light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0), 0.0);
       const std::size_t begin = li && occluders ? occluders->end[li - 1] : 0;
-      if (occluders && occluders->shadowed[li] && direct > 0) {
-        // (where the sensor is right below the light, nothing blocks it, as in the loop)
-        if (length(lx, ly) > 0) direct = 0.0;
-      } else if (occluders && begin < occluders->end[li] && direct > 0) {
-        const double dh = length(lx, ly);
-        const double ux = dh > 0 ? lx / dh : 0.0, uy = dh > 0 ? ly / dh : 0.0;
+      const bool occludable =
+          occluders && (occluders->shadowed[li] || begin < occluders->end[li]) && direct > 0;
+      double ux = 0.0, uy = 0.0, dh = 0.0;
+      // (a sensor right below the light has no segment to it, and nothing blocks it)
+      if (occludable && towardLight(li, x, y, ux, uy, dh)) {
         auto& boxes = occluders->occluders;
-        for (std::size_t k = begin; dh > 0 && k < occluders->end[li]; ++k) {
+        if (occluders->shadowed[li]) direct = 0.0;
+        for (std::size_t k = begin; direct > 0 && k < occluders->end[li]; ++k) {
           if (rayBox(x, y, ux, uy, frames[boxes[k]]) <= dh) {
             direct = 0.0;
             std::swap(boxes[begin], boxes[k]);
-            break;
           }
         }
       }
