@@ -35,12 +35,20 @@ Controller idle() {
 }
 
 // Steps with an injected command.
+// One step in which every robot i is commanded command(i) instead of what it decided.
+template <class Command>
+void stepCommanded(World& world, Command command) {
+  world.sense();
+  world.decide();
+  for (int i = 0; i < static_cast<int>(world.robotCount()); ++i) world.setCommand(i, command(i));
+  world.act();
+}
+
+// steps steps with robot commanded `command` (the others as they decide).
 void drive(World& world, int robot, WheelCommand command, int steps) {
   for (int k = 0; k < steps; ++k) {
-    world.sense();
-    world.decide();
-    world.setCommand(robot, command);
-    world.act();
+    stepCommanded(world,
+                  [&](int i) { return i == robot ? command : world.robot(i).decision.command; });
   }
 }
 
@@ -115,10 +123,7 @@ TEST_CASE("walls and boxes stop a robot driven into them", "[collisions]") {
   // Distance from a robot's centre to a box's surface.
   auto gap = [](const Pose& p, const Box& b) { return pointBoxDistance(p.x_m, p.y_m, b); };
   for (int k = 0; k < 200; ++k) {
-    w.sense();
-    w.decide();
-    for (int i = 0; i < 3; ++i) w.setCommand(i, {1, 1});
-    w.act();
+    stepCommanded(w, [](int) { return WheelCommand{1, 1}; });
     REQUIRE(gap(w.robot(2).pose, def.boxes[1]) >= 0.037 - 1e-6);
   }
   CHECK_THAT(w.robot(0).pose.y_m, WithinAbs(0.037, 1e-9));  // resting against y = 0
@@ -136,11 +141,7 @@ TEST_CASE("two robots driven head-on do not overlap", "[collisions]") {
   w.addRobot(bareModel(), {0.7, 0.5, kPi}, idle());
   int collision_events = 0;
   for (int k = 0; k < 200; ++k) {
-    w.sense();
-    w.decide();
-    w.setCommand(0, {1, 1});
-    w.setCommand(1, {1, 1});
-    w.act();
+    stepCommanded(w, [](int) { return WheelCommand{1, 1}; });
     for (const auto& e : w.events()) {
       if (e.kind != Event::Kind::Collision) continue;
       ++collision_events;
@@ -162,11 +163,7 @@ TEST_CASE("a robot pushed against a wall stays put: the pusher comes to rest tou
   w.addRobot(bareModel(), {0.037, 0.5, 0.0}, idle());
   w.addRobot(bareModel(), {0.3, 0.5, kPi}, idle());
   for (int k = 0; k < 200; ++k) {
-    w.sense();
-    w.decide();
-    w.setCommand(0, {0, 0});
-    w.setCommand(1, {1, 1});
-    w.act();
+    stepCommanded(w, [](int i) { return i == 0 ? WheelCommand{0, 0} : WheelCommand{1, 1}; });
     REQUIRE(w.robot(0).pose.x_m >= 0.037 - 1e-9);
   }
   CHECK_THAT(w.robot(0).pose.x_m, WithinAbs(0.037, 1e-9));
@@ -203,11 +200,10 @@ TEST_CASE("random wheel commands for 10^5 steps: nobody leaves or tunnels", "[co
   for (const auto& s : specs) w.addRobot(bareModel(), s.pose, idle());
   const double r = 0.037, tol = def.tolerance_m;
   for (std::uint64_t k = 0; k < 100000; ++k) {
-    w.sense();
-    w.decide();
     RandomStream rng(def.seed, 0, k, "abuse");
-    for (int i = 0; i < 50; ++i) w.setCommand(i, {rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)});
-    w.act();
+    stepCommanded(w, [&](int) {
+      return WheelCommand{rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)};
+    });
     if (k % 10 != 0) continue;  // checking every step would dominate the test's time
     for (int i = 0; i < 50; ++i) {
       const Pose& p = w.robot(i).pose;
