@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 
 #include "bench_world.h"
 #include "vehicles/core/controller.h"
@@ -35,9 +36,9 @@ constexpr int kTimedSteps = 100;
 
 // Runs the benchmark loop: per iteration a fresh, warmed-up world, then timed(world) (which
 // runs kTimedSteps steps), and reports robots x timed steps as items and as the
-// robot_steps_per_s rate bench/run prints.
+// robot_steps_per_s rate bench/run prints; returns that count.
 template <class Timed>
-void runFreshWorlds(benchmark::State& state, Timed timed) {
+std::int64_t runFreshWorlds(benchmark::State& state, Timed timed) {
   const int robots = static_cast<int>(state.range(0));
   for (auto _ : state) {
     state.PauseTiming();
@@ -53,6 +54,7 @@ void runFreshWorlds(benchmark::State& state, Timed timed) {
   state.SetItemsProcessed(robot_steps);
   state.counters["robot_steps_per_s"] =
       benchmark::Counter(static_cast<double>(robot_steps), benchmark::Counter::kIsRate);
+  return robot_steps;
 }
 
 void fullStep(benchmark::State& state) {
@@ -77,7 +79,7 @@ void senseOnly(benchmark::State& state) {
 void phases(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   Clock::duration sense{}, decide{}, act{};
-  runFreshWorlds(state, [&](World& world) {
+  const auto robot_steps = static_cast<double>(runFreshWorlds(state, [&](World& world) {
     for (int k = 0; k < kTimedSteps; ++k) {
       const auto t0 = Clock::now();
       world.sense();
@@ -90,8 +92,7 @@ void phases(benchmark::State& state) {
       decide += t2 - t1;
       act += t3 - t2;
     }
-  });
-  const double robot_steps = static_cast<double>(state.iterations() * kTimedSteps * state.range(0));
+  }));
   auto perRobotStep = [&](Clock::duration d) {
     return std::chrono::duration<double, std::nano>(d).count() / robot_steps;
   };
