@@ -650,11 +650,19 @@ struct World::Impl {
   // ns per robot-step at 10,000 robots). Stage k (0, 1, 2) comes one robot after stage k - 1
   // and reads only memory that stage k - 1 asked for, so that a hint never waits itself:
   // stage 0 three robots ahead, stage 2 one robot ahead (prefetchAhead).
+  // Stages 0 and 1 of both: the pointers to robot i's percept groups, then the groups.
+  void prefetchGroups(std::size_t i, int stage) const {
+    if (stage == 0) {
+      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
+    } else if (stage == 1) {
+      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
+    }
+  }
   void prefetchSense(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
     const double x = r.pose.x_m, y = r.pose.y_m;
+    prefetchGroups(i, stage);
     if (stage == 0) {
-      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
       // The rows of the grid cells gatherNear reads, and the light's bin.
       const double reach = proximityReach_m() + max_radius_m;
       for (const Grid* g : {&box_grid, &robot_grid}) {
@@ -663,7 +671,6 @@ struct World::Impl {
       }
       for (const LightIndex& li : light_index) prefetchBytes(&li.start[li.bin(x, y)], 0);
     } else if (stage == 1) {
-      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
       for (const LightIndex& li : light_index) {
         prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (empty: past the end)
       }
@@ -692,11 +699,8 @@ struct World::Impl {
   void prefetchDecide(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
     r.controller.prefetch(stage);
-    if (stage == 0) {
-      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
-    } else if (stage == 1) {
-      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
-    } else {
+    prefetchGroups(i, stage);
+    if (stage == 2) {
       for (const SensorGroup* g : robot_groups[i]) {
         for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
       }
