@@ -23,6 +23,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Sensing and deciding prefetch a robot's memory in this many stages, the first this many
 // robots ahead (see prefetchSense).
 constexpr int kPrefetchStages = 3;
+// ... in worlds of at least this many robots (about 1.3 MB of robot state at 5 KB of heap per
+// robot, more than a core's 1 MB second-level cache here). In smaller worlds the hints only
+// cost instructions: about 230 of a robot-step's 10,200 at 10 robots, by callgrind; at 100
+// robots, 621 ns per robot-step with them against 611 without (best of 5).
+constexpr std::size_t kPrefetchMinRobots = 256;
 
 // Before robot i of [.., end) is worked on: stage k of the prefetch for robot
 // i + kPrefetchStages - k, for each stage k.
@@ -1224,9 +1229,11 @@ void World::sense() {
     const RobotState& o = s.robots[s.robot_grid.items[k]];
     s.grid_discs[k] = {o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m};
   }
+  const bool hints = s.robots.size() >= kPrefetchMinRobots;
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchSense(j, stage); });
+      if (hints)
+        prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchSense(j, stage); });
       s.senseRobot(i);
     }
   });
@@ -1234,10 +1241,12 @@ void World::sense() {
 
 void World::decide() {
   Impl& s = *impl_;
+  const bool hints = s.robots.size() >= kPrefetchMinRobots;
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       RobotState& r = s.robots[i];
-      prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchDecide(j, stage); });
+      if (hints)
+        prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchDecide(j, stage); });
       r.controller.step(r.percept, r.decision);  // reuses the decision's storage
       r.command = r.decision.command;
       r.outbox = r.decision.outbox;
