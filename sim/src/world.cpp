@@ -183,6 +183,14 @@ double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
   return branchless::select(t0 > t1, kInf, t0);
 }
 
+// Squared distance from (x, y) to the box (0 inside it).
+double boxDistance2(double x, double y, const BoxFrame& b) {
+  const double lx = b.c * (x - b.x) + b.s * (y - b.y);
+  const double ly = -b.s * (x - b.x) + b.c * (y - b.y);
+  const double ex = std::max(std::abs(lx) - b.hx, 0.0), ey = std::max(std::abs(ly) - b.hy, 0.0);
+  return ex * ex + ey * ey;
+}
+
 // Closest point of the box to (x, y): returns the push-out vector needed to keep a disc of
 // radius r outside the box (zero when it already is).
 bool discBoxPush(double x, double y, double r, const BoxFrame& b, double& push_x, double& push_y) {
@@ -637,15 +645,22 @@ struct World::Impl {
     const double x = r.pose.x_m, y = r.pose.y_m;
     near.walls =
         !(x - reach > 0 && x + reach < def.width_m && y - reach > 0 && y + reach < def.height_m);
+    // Only what lies within the reach: a ray meets nothing farther from the centre. (The
+    // grid cells hold more, and each is tested by every ray: in the benchmark at 10,000
+    // robots 1.65 other robots and 0.69 boxes per robot, of which 0.52 and 0.18 are within.)
+    const double reach2 = reach * reach;
     box_grid.query(x - reach, y - reach, x + reach, y + reach, [&](std::uint32_t b) {
-      if (std::find(near.box_ids.begin(), near.box_ids.end(), b) == near.box_ids.end()) {
+      if (boxDistance2(x, y, frames[b]) <= reach2 &&
+          std::find(near.box_ids.begin(), near.box_ids.end(), b) == near.box_ids.end()) {
         near.box_ids.push_back(b);
         near.boxes.push_back(frames[b]);
       }
     });
     const double rreach = reach + max_radius_m;
     robot_grid.queryIndex(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t k) {
-      if (robot_grid.items[k] != i) near.discs.push_back(grid_discs[k]);
+      const Disc& d = grid_discs[k];
+      const double dx = d.x - x, dy = d.y - y, limit = reach + d.r;
+      if (dx * dx + dy * dy <= limit * limit && robot_grid.items[k] != i) near.discs.push_back(d);
     });
   }
 

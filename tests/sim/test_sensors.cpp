@@ -620,3 +620,67 @@ TEST_CASE("light occlusion of offset sensors agrees with testing every box", "[s
   CHECK(blocked_terms > 300);  // the sample exercises both answers
   CHECK(open_terms > 300);
 }
+
+TEST_CASE("proximity readings agree with casting every ray through the whole world", "[sensors]") {
+  // Sensing gathers once per robot the boxes and robots its rays can reach and casts its eight
+  // rays against those only (skipping the casts when there are none); castRay looks each ray up
+  // in the grids on its own. e-pucks without noise crowded among boxes, over 30 ticks of
+  // driving, so that rays hit walls, boxes and other robots, and many hit nothing.
+  RobotModel model = robotModelFromJson(
+      loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"), "epuck.json");
+  for (auto& g : model.groups) g.noise = false;
+  const auto shared = std::make_shared<const RobotModel>(model);
+  const SensorGroupModel& ir = *model.group("proximity");
+  const double no_hit = ir.table.value().back();
+  RandomStream rng(11, 0, 0, "proximity-gather-test");
+  int checked = 0, hits = 0, mismatches = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Box> boxes;
+    for (int b = 0; b < 2 + trial % 4; ++b) {
+      boxes.push_back(boxAt(rng.uniform(0, 1), rng.uniform(0, 1), rng.uniform(0.02, 0.2),
+                            rng.uniform(0.02, 0.1), rng.uniform(-kPi, kPi)));
+    }
+    Rig rig(worldDef(1.0, 1.0, boxes));
+    int robots = 0;
+    for (int k = 0; k < 60; ++k) {
+      const Pose pose{rng.uniform(0.04, 0.96), rng.uniform(0.04, 0.96), rng.uniform(-kPi, kPi)};
+      try {
+        rig.world.addRobot(shared, pose, idleController());
+        ++robots;
+      } catch (const std::invalid_argument&) {
+        // overlaps a box or another robot: skip it
+      }
+    }
+    for (int tick = 0; tick < 30; ++tick) {
+      rig.world.sense();
+      for (int i = 0; i < robots; ++i) {
+        const RobotState& r = rig.world.robot(i);
+        const SensorGroup& got = r.percept.group("proximity");
+        for (std::size_t n = 0; n < ir.sensors.size(); ++n) {
+          const SensorPose& sp = ir.sensors[n];
+          const double c = std::cos(r.pose.yaw_rad), s = std::sin(r.pose.yaw_rad);
+          const double h = rig.world.castRay(
+              r.pose.x_m + c * sp.x_m - s * sp.y_m, r.pose.y_m + s * sp.x_m + c * sp.y_m,
+              r.pose.yaw_rad + sp.yaw_rad, ir.rayLength_m() * std::cos(ir.elevation_rad), sp.z_m,
+              ir.elevation_rad, i);
+          const double slant = std::min(h / std::cos(ir.elevation_rad), ir.rayLength_m());
+          const double expected = ir.table.at(slant).value;
+          ++checked;
+          if (expected != no_hit) ++hits;
+          if (std::abs(got.raw[n] - expected) > 1e-6) {
+            ++mismatches;
+            UNSCOPED_INFO("trial " << trial << " tick " << tick << " robot " << i << " sensor " << n
+                                   << ": " << got.raw[n] << " vs " << expected);
+          }
+        }
+      }
+      rig.world.decide();
+      for (int i = 0; i < robots; ++i) rig.world.setCommand(i, {1.0, i % 3 == 0 ? 1.0 : -0.5});
+      rig.world.act();
+    }
+  }
+  CHECK(mismatches == 0);
+  CHECK(checked > 100000);
+  CHECK(hits > 10000);  // the sample exercises both answers
+  CHECK(checked - hits > 10000);
+}
