@@ -769,8 +769,13 @@ struct World::Impl {
       if (g.kind == SensorKind::Proximity) {
         if (!near_ready) gatherNear(i, near);
         near_ready = true;
-        // Slant distance along the tilted ray; a miss reads the ray's full length.
-        for (std::size_t n = 0; n < count; ++n) {
+        // Slant distance along the tilted ray; a miss reads the ray's full length. With
+        // nothing within reach every ray misses, and the casts are skipped.
+        const bool clear = !near.walls && near.boxes.empty() && near.discs.empty();
+        for (std::size_t n = 0; clear && n < count; ++n) {
+          stimulus[n] = std::min(k.ray_horizontal_m / k.cos_elevation, k.ray_m);
+        }
+        for (std::size_t n = 0; !clear && n < count; ++n) {
           const double h = castRayLocal(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n],
                                         c * cy[n] - s * sn[n], s * cy[n] + c * sn[n],
                                         k.ray_horizontal_m, sz[n], k.tan_elevation, near);
