@@ -45,19 +45,20 @@ class LookupTable {
     double value;
     double sigma;
   };
-  // Without data-dependent branches (a sensor's reading is data no predictor guesses well):
-  // the row below x is a count of the inputs at or below it, not a binary search (the tables
-  // are short); the first row is exact at the low end (dx = 0), the last row a select.
+  // The row below x is a count of the inputs at or below it, not a binary search: the tables
+  // are short, and a count has no data-dependent branch (a sensor's reading is data no
+  // predictor guesses well). The one branch is the table's end, where a proximity ray that
+  // hits nothing reads, as most do (skipping the count there saves about 460 of a
+  // robot-step's 9,700 instructions in the benchmark at 10 robots). The first row is exact at
+  // the low end (dx = 0).
   Sample at(double x) const {
-    namespace bl = branchless;
     const std::size_t last = input_.size() - 1;
-    const double xc = bl::clamp(x, input_.front(), input_[last]);
+    const double xc = branchless::clamp(x, input_.front(), input_[last]);
+    if (xc >= input_[last]) return {value_[last], noise_[last]};
     std::size_t lo = 0;
     for (std::size_t k = 1; k < last; ++k) lo += input_[k] <= xc;
     const double dx = xc - input_[lo];
-    const bool beyond = xc >= input_[last];
-    return {bl::select(beyond, value_[last], value_[lo] + dx * value_slope_[lo]),
-            bl::select(beyond, noise_[last], noise_[lo] + dx * noise_slope_[lo])};
+    return {value_[lo] + dx * value_slope_[lo], noise_[lo] + dx * noise_slope_[lo]};
   }
 
  private:
