@@ -546,18 +546,52 @@ struct World::Impl {
   }
 
   // --- phase 1: radio --------------------------------------------------------------------
+  // Every receiver hears senders in id order (the inbox order, and the order of its loss
+  // draws). Senders of infinite range may reach anyone; those of finite range only receivers
+  // within the largest such range, which the robot grid finds: then a receiver goes through
+  // those senders and the infinite-range ones, sorted, instead of every sender. The same
+  // messages in the same order, in time proportional to the senders in reach rather than to
+  // senders x receivers. (The grid is used when the cells within that range are fewer than
+  // the finite-range senders; otherwise every sender is tried, as before.)
   void deliver() {
     senders.clear();
+    unlimited_senders.clear();
+    is_sender.assign(robots.size(), 0);
+    double max_range_m = 0.0;  // over finite-range senders
     for (std::size_t s = 0; s < robots.size(); ++s) {
-      if (!robots[s].outbox.empty() && robots[s].model->radio.enabled) senders.push_back(int(s));
+      const RadioModel& radio = robots[s].model->radio;
+      if (robots[s].outbox.empty() || !radio.enabled) continue;
+      senders.push_back(int(s));
+      is_sender[s] = 1;
+      if (radio.range_m < 0) {
+        unlimited_senders.push_back(int(s));
+      } else {
+        max_range_m = std::max(max_range_m, radio.range_m);
+      }
     }
+    const std::size_t limited = senders.size() - unlimited_senders.size();
+    const double window_m = max_range_m * (1 + 1e-9) + 1e-9;
+    const double window_cells = std::pow(2 * window_m / robot_grid.cell_m + 2, 2);
+    const bool by_grid = limited > 0 && window_cells < static_cast<double>(limited);
+    if (by_grid && in_reach.capacity() < senders.size()) in_reach.reserve(senders.size());
     for (std::size_t r = 0; r < robots.size(); ++r) {
       RobotState& rx = robots[r];
       rx.percept.inbox.clear();
       const RadioModel& rr = rx.model->radio;
       if (!rr.enabled || senders.empty()) continue;
       RandomStream loss(def.seed, r, tick, "radio-loss");
-      for (int s : senders) {
+      if (by_grid) {
+        in_reach.assign(unlimited_senders.begin(), unlimited_senders.end());
+        const double x = rx.pose.x_m, y = rx.pose.y_m;
+        robot_grid.query(x - window_m, y - window_m, x + window_m, y + window_m,
+                         [&](std::uint32_t j) {
+                           if (is_sender[j] && robots[j].model->radio.range_m >= 0) {
+                             in_reach.push_back(static_cast<int>(j));
+                           }
+                         });
+        std::sort(in_reach.begin(), in_reach.end());
+      }
+      for (int s : by_grid ? in_reach : senders) {
         if (s == static_cast<int>(r)) continue;  // never hears itself
         const RobotState& tx = robots[s];
         const RadioModel& tr = tx.model->radio;
@@ -995,7 +1029,10 @@ struct World::Impl {
   std::vector<char> pinned;                       // collide(): pushed out of a wall or box
   std::vector<char> settled, marked, moved_flag;  // collide(): see there
   std::vector<std::uint32_t> active;
-  std::vector<int> senders;  // deliver(): robots with messages to send
+  // deliver(): robots with messages to send, those of them with infinite range, whether each
+  // robot sends, and the senders that may reach one receiver.
+  std::vector<int> senders, unlimited_senders, in_reach;
+  std::vector<char> is_sender;
 
   void collide() {
     const std::size_t n = robots.size();

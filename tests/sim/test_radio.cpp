@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "sim_support.h"
+#include "vehicles/core/random.h"
 #include "vehicles/sim/world.h"
 
 using namespace vehicles;
@@ -321,4 +322,99 @@ TEST_CASE("radio: several messages of one sender arrive in order, each tick afre
   REQUIRE(inbox.size() == 2);
   CHECK(inbox[0].payload == "one");
   CHECK(inbox[1].payload == "two");
+}
+
+TEST_CASE("radio: receivers hear the same messages whether or not the grid finds the senders",
+          "[radio]") {
+  // Delivery looks up finite-range senders in the robot grid when the cells within the largest
+  // range are fewer than those senders (300 robots in 4 x 4 m, ranges up to 0.3 m: about 100
+  // cells against about 230 senders), and tries every sender otherwise (ranges up to 3 m).
+  // Either way each receiver must get what trying every sender in id order gives: range,
+  // channel, loss draws from its own stream in that order, and the buffer keeping the first.
+  RandomStream rng(5, 0, 0, "radio-grid-test");
+  int compared = 0, lost = 0, out_of_range = 0, buffered_out = 0;
+  for (const double max_range_m : {0.3, 3.0}) {
+    for (int trial = 0; trial < 3; ++trial) {
+      WorldDef def = worldDef(4.0, 4.0);
+      def.seed = static_cast<std::uint64_t>(trial + 1);
+      World world(def);
+      std::vector<RadioModel> radio;  // per robot
+      std::vector<int> sends_on;      // per robot: the channel it sends on, or -2: silent
+      for (int k = 0; k < 300; ++k) {
+        const double u = rng.uniform();
+        Json settings = {{"range_m", u < 0.1   ? -1.0
+                                     : u < 0.5 ? max_range_m / 2
+                                               : max_range_m},
+                         {"channel", rng.uniform() < 0.2 ? -1 : 1 + static_cast<int>(k % 2)},
+                         {"loss_probability", rng.uniform() < 0.3 ? 0.25 : 0.0},
+                         {"buffer_size", rng.uniform() < 0.3 ? 3 : -1},
+                         {"enabled", rng.uniform() < 0.95}};
+        const int channel = 1 + static_cast<int>(rng.uniform() * 2);  // 1 or 2
+        const bool silent = rng.uniform() < 0.2;
+        const Pose pose{rng.uniform(0.04, 3.96), rng.uniform(0.04, 3.96), 0.0};
+        const auto model = makeModel(radioModel(settings));
+        try {
+          world.addRobot(model, pose, silent ? idleController() : senderController("m", channel));
+        } catch (const std::invalid_argument&) {
+          continue;  // overlaps another robot
+        }
+        radio.push_back(model->radio);
+        sends_on.push_back(silent || !model->radio.enabled ? -2 : channel);
+      }
+      const int n = static_cast<int>(radio.size());
+      world.step();  // tick 0: the senders send
+      for (int tick = 1; tick <= 3; ++tick) {
+        world.sense();  // delivers what tick - 1 sent
+        for (int r = 0; r < n; ++r) {
+          std::vector<Message> expected;
+          if (radio[r].enabled) {
+            RandomStream loss(def.seed, static_cast<std::uint64_t>(r),
+                              static_cast<std::uint64_t>(tick), "radio-loss");
+            const Pose& rp = world.robot(r).pose;
+            for (int s = 0; s < n; ++s) {
+              if (s == r || sends_on[s] == -2) continue;
+              const Pose& sp = world.robot(s).pose;
+              const double dx = rp.x_m - sp.x_m, dy = rp.y_m - sp.y_m;
+              const double d = std::sqrt(dx * dx + dy * dy);
+              if (radio[s].range_m >= 0 && d > radio[s].range_m) {
+                ++out_of_range;
+                continue;
+              }
+              if (radio[r].channel != -1 && sends_on[s] != radio[r].channel) continue;
+              if (radio[s].loss_probability > 0 && loss.uniform() < radio[s].loss_probability) {
+                ++lost;
+                continue;
+              }
+              if (radio[r].buffer_size >= 0 &&
+                  expected.size() >= static_cast<std::size_t>(radio[r].buffer_size)) {
+                ++buffered_out;
+                continue;
+              }
+              expected.push_back({sends_on[s], "m", s, d});
+            }
+          }
+          const auto& got = world.robot(r).percept.inbox;
+          bool same = got.size() == expected.size();
+          for (std::size_t m = 0; same && m < got.size(); ++m) {
+            same = got[m].sender == expected[m].sender && got[m].channel == expected[m].channel &&
+                   got[m].payload == expected[m].payload &&
+                   got[m].distance_m == expected[m].distance_m;
+          }
+          if (!same) {
+            UNSCOPED_INFO("range " << max_range_m << " trial " << trial << " tick " << tick
+                                   << " robot " << r << ": " << got.size() << " messages, "
+                                   << expected.size() << " expected");
+          }
+          CHECK(same);
+          compared += static_cast<int>(expected.size());
+        }
+        world.decide();
+        world.act();
+      }
+    }
+  }
+  CHECK(compared > 20000);
+  CHECK(lost > 1000);
+  CHECK(out_of_range > 100000);
+  CHECK(buffered_out > 1000);
 }
