@@ -20,10 +20,12 @@ namespace {
 using namespace vehicles;
 using namespace vehicles::sim;
 
-World makeWorld(int robots) {
+// The benchmark world, or with radio its variant where every robot sends every tick.
+World makeWorld(int robots, bool radio) {
   static const Registry registry = builtinRegistry();
   const std::string root = VEHICLES_SOURCE_DIR;
-  const Json scenario = bench::benchScenario(robots, root);
+  const Json scenario =
+      radio ? bench::radioScenario(robots, root) : bench::benchScenario(robots, root);
   return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
 }
 
@@ -38,11 +40,11 @@ constexpr int kTimedSteps = 100;
 // runs kTimedSteps steps), and reports robots x timed steps as items and as the
 // robot_steps_per_s rate bench/run prints; returns that count.
 template <class Timed>
-std::int64_t runFreshWorlds(benchmark::State& state, Timed timed) {
+std::int64_t runFreshWorlds(benchmark::State& state, Timed timed, bool radio = false) {
   const int robots = static_cast<int>(state.range(0));
   for (auto _ : state) {
     state.PauseTiming();
-    World world = makeWorld(robots);
+    World world = makeWorld(robots, radio);
     for (int k = 0; k < kWarmUpSteps; ++k) world.step();
     state.ResumeTiming();
     timed(world);
@@ -61,6 +63,17 @@ void fullStep(benchmark::State& state) {
   runFreshWorlds(state, [](World& world) {
     for (int k = 0; k < kTimedSteps; ++k) world.step();
   });
+}
+
+// fullStep with radio traffic: each robot hears about 8 messages a tick (10 robots per m^2
+// within 0.5 m), at any N.
+void radioStep(benchmark::State& state) {
+  runFreshWorlds(
+      state,
+      [](World& world) {
+        for (int k = 0; k < kTimedSteps; ++k) world.step();
+      },
+      true);
 }
 
 void senseOnly(benchmark::State& state) {
@@ -104,6 +117,7 @@ void phases(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(fullStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(radioStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(phases)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

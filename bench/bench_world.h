@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -27,6 +28,25 @@ inline nlohmann::json benchScenario(int robots, const std::string& source_dir) {
             {"boxes", static_cast<int>(std::lround(0.3 * robots))},
             {"clearance_m", 0.01},
             {"box", {{"size_x_m", 0.1}, {"size_y_m", 0.1}}}}}};
+}
+
+// benchScenario with radio traffic: every robot sends one message a tick (a state machine
+// around the same controller), heard within 0.5 m (the e-puck model with that range).
+inline nlohmann::json radioScenario(int robots, const std::string& source_dir) {
+  nlohmann::json scenario = benchScenario(robots, source_dir);
+  nlohmann::json model =
+      nlohmann::json::parse(std::ifstream(source_dir + "/configs/robots/epuck.json"));
+  model["radio"]["range_m"] = 0.5;
+  nlohmann::json vehicle =
+      nlohmann::json::parse(std::ifstream(source_dir + "/configs/vehicles/fear_avoid.json"));
+  nlohmann::json& controller = vehicle["controller"];
+  controller["arbiter"] = {
+      {"type", "state_machine"},
+      {"initial", "talk"},
+      {"states", {{"talk", {{"arbiter", controller["arbiter"]}, {"while", {{{"send", "hi"}}}}}}}}};
+  scenario["robot"] = model;
+  scenario["vehicle"] = vehicle;
+  return scenario;
 }
 
 }  // namespace vehicles::bench
