@@ -5,8 +5,15 @@
 namespace vehicles {
 
 const SensorGroup& Percept::group(std::string_view name) const {
-  auto it = groups.find(name);
-  if (it != groups.end()) return it->second;
+  // Behaviours look their groups up every tick, and a percept has a few: comparing lengths
+  // first, in a scan, skips most of the tree search's string comparisons.
+  if (groups.size() <= 8) {
+    for (const auto& [key, group] : groups) {
+      if (key.size() == name.size() && key == name) return group;
+    }
+  } else if (auto it = groups.find(name); it != groups.end()) {
+    return it->second;
+  }
   std::vector<std::string> present;
   for (const auto& [key, unused] : groups) present.push_back(key);
   throw PerceptError("the percept has no sensor group \"" + std::string(name) + "\" (it has: " +
