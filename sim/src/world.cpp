@@ -119,6 +119,19 @@ class ThreadPool {
   std::exception_ptr error_;
 };
 
+// A new event at the end of log, built in place (an Event holds four strings: building one
+// aside and moving it in costs more than the message it records).
+Event& appendEvent(std::vector<Event>& log, Event::Kind kind, std::uint64_t tick, double time_s,
+                   int robot, int other = -1) {
+  Event& e = log.emplace_back();
+  e.kind = kind;
+  e.tick = tick;
+  e.time_s = time_s;
+  e.robot = robot;
+  e.other = other;
+  return e;
+}
+
 // --- geometry -------------------------------------------------------------------------------
 
 // sqrt(x^2 + y^2) without std::hypot's overflow care (the values here are metres).
@@ -617,12 +630,11 @@ struct World::Impl {
               rx.percept.inbox.size() >= static_cast<std::size_t>(rr.buffer_size)) {
             continue;
           }
-          rx.percept.inbox.push_back({m.channel, m.payload, s, d});
-          Event e{Event::Kind::Received, tick, time_s(), int(r), s};
+          rx.percept.inbox.emplace_back(m.channel, m.payload, s, d);
+          Event& e = appendEvent(events, Event::Kind::Received, tick, time_s(), int(r), s);
           e.channel = m.channel;
           e.payload = m.payload;
           e.distance_m = d;
-          events.push_back(std::move(e));
         }
       }
     }
@@ -1154,8 +1166,7 @@ struct World::Impl {
       RobotState& r = robots[i];
       const bool now = touching[i];
       if (now && !r.in_contact) {
-        Event e{Event::Kind::Collision, tick, time_s(), int(i), touched[i]};
-        events.push_back(std::move(e));
+        appendEvent(events, Event::Kind::Collision, tick, time_s(), int(i), touched[i]);
       }
       r.in_contact = now;
     }
@@ -1310,17 +1321,16 @@ void World::decide() {
       auto& ev = s.robot_events[i];
       ev.clear();
       for (const auto& c : r.decision.state_changes) {
-        Event e{Event::Kind::StateChange, s.tick, s.time_s(), static_cast<int>(i)};
+        Event& e =
+            appendEvent(ev, Event::Kind::StateChange, s.tick, s.time_s(), static_cast<int>(i));
         e.machine = c.machine;
         e.from = c.from;
         e.to = c.to;
-        ev.push_back(std::move(e));
       }
       for (const auto& m : r.outbox) {
-        Event e{Event::Kind::Sent, s.tick, s.time_s(), static_cast<int>(i)};
+        Event& e = appendEvent(ev, Event::Kind::Sent, s.tick, s.time_s(), static_cast<int>(i));
         e.channel = m.channel;
         e.payload = m.payload;
-        ev.push_back(std::move(e));
       }
     }
   });
