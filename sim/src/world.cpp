@@ -572,8 +572,12 @@ struct World::Impl {
     is_sender.assign(robots.size(), 0);
     double max_range_m = 0.0;  // over finite-range senders
     for (std::size_t s = 0; s < robots.size(); ++s) {
+      if (robots[s].outbox.empty()) continue;
       const RadioModel& radio = robots[s].model->radio;
-      if (robots[s].outbox.empty() || !radio.enabled) continue;
+      if (!radio.enabled) {
+        robots[s].outbox.clear();  // sent into a disabled radio: lost
+        continue;
+      }
       senders.push_back(int(s));
       is_sender[s] = 1;
       if (radio.range_m < 0) {
@@ -582,6 +586,10 @@ struct World::Impl {
         max_range_m = std::max(max_range_m, radio.range_m);
       }
     }
+    // Nothing sent and every inbox already empty: nothing to do (in a world without radio
+    // traffic, this saves going through every robot's state once more).
+    if (senders.empty() && !inboxes_filled) return;
+    inboxes_filled = false;
     const std::size_t limited = senders.size() - unlimited_senders.size();
     const double window_m = max_range_m * (1 + 1e-9) + 1e-9;
     const double window_cells = std::pow(2 * window_m / robot_grid.cell_m + 2, 2);
@@ -631,6 +639,7 @@ struct World::Impl {
             continue;
           }
           rx.percept.inbox.emplace_back(m.channel, m.payload, s, d);
+          inboxes_filled = true;
           Event& e = appendEvent(events, Event::Kind::Received, tick, time_s(), int(r), s);
           e.channel = m.channel;
           e.payload = m.payload;
@@ -638,7 +647,7 @@ struct World::Impl {
         }
       }
     }
-    for (auto& r : robots) r.outbox.clear();
+    for (int s : senders) robots[s].outbox.clear();  // (the others' are empty)
   }
 
   // --- phase 2: sensing one robot from the frozen snapshot -------------------------------
@@ -1045,6 +1054,7 @@ struct World::Impl {
   // robot sends, and the senders that may reach one receiver.
   std::vector<int> senders, unlimited_senders, in_reach;
   std::vector<char> is_sender;
+  bool inboxes_filled = false;  // whether the last delivery put any message in an inbox
 
   void collide() {
     const std::size_t n = robots.size();

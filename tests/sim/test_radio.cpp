@@ -418,3 +418,32 @@ TEST_CASE("radio: receivers hear the same messages whether or not the grid finds
   CHECK(out_of_range > 100000);
   CHECK(buffered_out > 1000);
 }
+
+TEST_CASE("radio: an inbox empties in the tick after its sender falls silent", "[radio]") {
+  // The sender talks while in state "talk" and moves to the silent "quiet" once it has been
+  // there 0.05 s (dt 0.032 s: it sends in ticks 0 and 1, not from tick 2 on). A robot whose
+  // radio is off sends into it every tick, and nobody ever hears that.
+  Json config = Json::parse(R"({"behaviors": {"c": {"type": "cruise", "speed": 0}},
+      "arbiter": {"type": "state_machine", "initial": "talk",
+                  "states": {"talk": {"arbiter": "c", "while": [{"send": "hi"}]},
+                             "quiet": {"arbiter": "c"}},
+                  "transitions": [{"from": "talk", "to": "quiet",
+                                   "when": {"in_state_for_s": 0.05}}]}})");
+  Radio r;
+  r.world.addRobot(makeModel(radioModel()), {0.25, 0.5, 0.0},
+                   Controller::fromJson(config, registry()));
+  const int listener = r.listener(kDefault, {0.75, 0.5, 0.0});
+  r.sender({{"enabled", false}}, {0.5, 0.25, 0.0});
+  std::vector<std::size_t> heard;  // inbox sizes in ticks 0 .. 5
+  for (int tick = 0; tick < 6; ++tick) {
+    r.world.sense();
+    heard.push_back(r.inbox(listener).size());
+    r.world.decide();
+    r.world.act();
+  }
+  CHECK(heard == std::vector<std::size_t>{0, 1, 1, 0, 0, 0});
+  REQUIRE(r.world.robot(2).outbox.size() == 1);  // given to the silent radio in tick 5
+  r.world.sense();
+  CHECK(r.world.robot(2).outbox.empty());  // and gone with delivery, unheard
+  CHECK(r.inbox(listener).empty());
+}
