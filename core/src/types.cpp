@@ -5,11 +5,12 @@
 namespace vehicles {
 
 const SensorGroup& Percept::group(std::string_view name) const {
-  // Behaviours look their groups up every tick, and a percept has a few: comparing lengths
-  // first, in a scan, skips most of the tree search's string comparisons.
+  // Behaviours look their groups up every tick, and a percept has a few: a scan with ==,
+  // which compares lengths before characters, skips most of the tree search's ordered
+  // string comparisons.
   if (groups.size() <= 8) {
     for (const auto& [key, group] : groups) {
-      if (key.size() == name.size() && key == name) return group;
+      if (key == name) return group;
     }
   } else if (auto it = groups.find(name); it != groups.end()) {
     return it->second;

@@ -134,6 +134,10 @@ Event& appendEvent(std::vector<Event>& log, Event::Kind kind, std::uint64_t tick
 
 // --- geometry -------------------------------------------------------------------------------
 
+// A distance widened by a margin for rounding (relative and absolute), for tests that must
+// not miss anything at their bound.
+inline double padded(double m) { return m * (1 + 1e-9) + 1e-9; }
+
 // sqrt(x^2 + y^2) without std::hypot's overflow care (the values here are metres).
 inline double length(double x, double y) { return std::sqrt(x * x + y * y); }
 
@@ -404,7 +408,7 @@ struct World::Impl {
     light_index.clear();
     cores.clear();
     has_core.clear();
-    const double shrink_m = max_sensor_offset_m * (1 + 1e-9) + 1e-9;
+    const double shrink_m = padded(max_sensor_offset_m);
     for (BoxFrame core : frames) {
       core.hx -= shrink_m;
       core.hy -= shrink_m;
@@ -418,8 +422,7 @@ struct World::Impl {
       std::vector<std::vector<LightIndex::Entry>> bins(LightIndex::kBins);
       for (std::size_t k = 0; k < def.boxes.size(); ++k) {
         const Box& b = def.boxes[k];
-        const double r =
-            (0.5 * std::hypot(b.size_x_m, b.size_y_m) + max_sensor_offset_m) * (1 + 1e-9) + 1e-9;
+        const double r = padded(0.5 * std::hypot(b.size_x_m, b.size_y_m) + max_sensor_offset_m);
         const double wx = b.x_m - li.x, wy = b.y_m - li.y;
         const double d = std::hypot(wx, wy);
         LightIndex::Entry e{0.0, b.x_m, b.y_m, r * r, static_cast<std::uint32_t>(k)};
@@ -569,7 +572,7 @@ struct World::Impl {
   void deliver() {
     senders.clear();
     unlimited_senders.clear();
-    is_sender.assign(robots.size(), 0);
+    finite_sender.assign(robots.size(), 0);
     double max_range_m = 0.0;  // over finite-range senders
     for (std::size_t s = 0; s < robots.size(); ++s) {
       if (robots[s].outbox.empty()) continue;
@@ -579,10 +582,10 @@ struct World::Impl {
         continue;
       }
       senders.push_back(int(s));
-      is_sender[s] = 1;
       if (radio.range_m < 0) {
         unlimited_senders.push_back(int(s));
       } else {
+        finite_sender[s] = 1;
         max_range_m = std::max(max_range_m, radio.range_m);
       }
     }
@@ -591,7 +594,7 @@ struct World::Impl {
     if (senders.empty() && !inboxes_filled) return;
     inboxes_filled = false;
     const std::size_t limited = senders.size() - unlimited_senders.size();
-    const double window_m = max_range_m * (1 + 1e-9) + 1e-9;
+    const double window_m = padded(max_range_m);
     const double window_cells = std::pow(2 * window_m / robot_grid.cell_m + 2, 2);
     const bool by_grid = limited > 0 && window_cells < static_cast<double>(limited);
     if (by_grid && in_reach.capacity() < senders.size()) in_reach.reserve(senders.size());
@@ -606,9 +609,7 @@ struct World::Impl {
         const double x = rx.pose.x_m, y = rx.pose.y_m;
         robot_grid.query(x - window_m, y - window_m, x + window_m, y + window_m,
                          [&](std::uint32_t j) {
-                           if (is_sender[j] && robots[j].model->radio.range_m >= 0) {
-                             in_reach.push_back(static_cast<int>(j));
-                           }
+                           if (finite_sender[j]) in_reach.push_back(static_cast<int>(j));
                          });
         std::sort(in_reach.begin(), in_reach.end());
       }
@@ -687,7 +688,7 @@ struct World::Impl {
 
   // How far from a robot's centre its proximity rays may reach: the largest sensor offset plus
   // ray length, padded for rounding (robots within it are those within it plus their radius).
-  double proximityReach_m() const { return max_reach_m * (1 + 1e-9) + 1e-9; }
+  double proximityReach_m() const { return padded(max_reach_m); }
 
   // Every box and robot a proximity ray of robot i may reach (the same hits as a grid query per
   // ray, in one query).
@@ -827,8 +828,8 @@ struct World::Impl {
         // Slant distance along the tilted ray; a miss reads the ray's full length. With
         // nothing within reach every ray misses, and the casts are skipped.
         const bool clear = !near.walls && near.boxes.empty() && near.discs.empty();
-        for (std::size_t n = 0; clear && n < count; ++n) {
-          stimulus[n] = std::min(k.ray_horizontal_m / k.cos_elevation, k.ray_m);
+        if (clear) {
+          std::fill_n(stimulus, count, std::min(k.ray_horizontal_m / k.cos_elevation, k.ray_m));
         }
         for (std::size_t n = 0; !clear && n < count; ++n) {
           const double h = castRayLocal(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n],
@@ -1051,9 +1052,9 @@ struct World::Impl {
   std::vector<char> settled, marked, moved_flag;  // collide(): see there
   std::vector<std::uint32_t> active;
   // deliver(): robots with messages to send, those of them with infinite range, whether each
-  // robot sends, and the senders that may reach one receiver.
+  // robot sends with a finite range, and the senders that may reach one receiver.
   std::vector<int> senders, unlimited_senders, in_reach;
-  std::vector<char> is_sender;
+  std::vector<char> finite_sender;
   bool inboxes_filled = false;  // whether the last delivery put any message in an inbox
 
   void collide() {
@@ -1080,7 +1081,7 @@ struct World::Impl {
     active.reserve(n);                  // each robot at most once
     events.reserve(events.size() + n);  // at most one collision event per robot
     bool clear = false;
-    const double near_m = 2 * max_radius_m * (1 + 1e-9) + 1e-9;
+    const double near_m = padded(2 * max_radius_m);
     auto markAround = [&](std::size_t k) {
       marked[k] = 1;
       const Pose& q = robots[k].pose;
