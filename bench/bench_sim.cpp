@@ -59,22 +59,21 @@ std::int64_t runFreshWorlds(benchmark::State& state, Timed timed, bool radio = f
   return robot_steps;
 }
 
-void fullStep(benchmark::State& state) {
-  runFreshWorlds(state, [](World& world) {
-    for (int k = 0; k < kTimedSteps; ++k) world.step();
-  });
-}
-
-// fullStep with radio traffic: each robot hears about 8 messages a tick (10 robots per m^2
-// within 0.5 m), at any N.
-void radioStep(benchmark::State& state) {
+// kTimedSteps full steps of the benchmark world, or with radio of its variant with traffic.
+void timeFullSteps(benchmark::State& state, bool radio) {
   runFreshWorlds(
       state,
       [](World& world) {
         for (int k = 0; k < kTimedSteps; ++k) world.step();
       },
-      true);
+      radio);
 }
+
+void fullStep(benchmark::State& state) { timeFullSteps(state, false); }
+
+// fullStep with radio traffic: each robot hears about 8 messages a tick (10 robots per m^2
+// within 0.5 m), at any N.
+void radioStep(benchmark::State& state) { timeFullSteps(state, true); }
 
 void senseOnly(benchmark::State& state) {
   runFreshWorlds(state, [](World& world) {

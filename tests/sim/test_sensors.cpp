@@ -94,6 +94,14 @@ Box boxAt(double x, double y, double size, double height, double yaw = 0.0) {
   return b;
 }
 
+// The shipped e-puck model (configs/robots/epuck.json) with every group's noise off.
+RobotModel epuckWithoutNoise() {
+  RobotModel m = robotModelFromJson(
+      loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"), "epuck.json");
+  for (auto& g : m.groups) g.noise = false;
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("IR reads the lookup table at the slant distance to a wall", "[sensors]") {
@@ -306,9 +314,7 @@ TEST_CASE("IR normalisation maps 4095 to 1 and 67.19 to 0", "[sensors]") {
 
 TEST_CASE("the e-puck model facing a wall: ps0 and ps7 read alike, more than ps2 and ps5",
           "[sensors]") {
-  RobotModel m = robotModelFromJson(
-      loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"), "epuck.json");
-  for (auto& g : m.groups) g.noise = false;
+  const RobotModel m = epuckWithoutNoise();
   // Robot at x 0.94 facing the wall x = 1: ps0 sits at x 0.97 (0.03 from the wall) with yaw
   // -0.3008, so its ray runs 0.03 / cos(0.3008) = 0.0314103 horizontally, slant 0.0318167
   // -> 234.93 + 0.18167 * (158.03 - 234.93) = 220.960; ps7 (yaw 0.2992): 0.0318010 -> 221.080.
@@ -626,9 +632,7 @@ TEST_CASE("proximity readings agree with casting every ray through the whole wor
   // rays against those only (skipping the casts when there are none); castRay looks each ray up
   // in the grids on its own. e-pucks without noise crowded among boxes, over 30 ticks of
   // driving, so that rays hit walls, boxes and other robots, and many hit nothing.
-  RobotModel model = robotModelFromJson(
-      loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"), "epuck.json");
-  for (auto& g : model.groups) g.noise = false;
+  const RobotModel model = epuckWithoutNoise();
   const auto shared = std::make_shared<const RobotModel>(model);
   const SensorGroupModel& ir = *model.group("proximity");
   const double no_hit = ir.table.value().back();
