@@ -2,6 +2,7 @@
 // trip, errors with JSON pointers, the shipped examples and validateFile on every config.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -449,5 +450,93 @@ TEST_CASE("scenario: an inline robot model works like its file and errors point 
     FAIL("no error for a robot that is a number");
   } catch (const ConfigError& e) {
     CHECK(e.pointer() == "/robot");
+  }
+}
+
+namespace {
+
+// FNV-1a over the bytes of the given doubles, continuing from h.
+std::uint64_t fnv(std::uint64_t h, std::initializer_list<double> values) {
+  for (double v : values) {
+    unsigned char bytes[sizeof v];
+    std::memcpy(bytes, &v, sizeof v);
+    for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ull;
+  }
+  return h;
+}
+
+// A crowded 3 x 2.5 m arena: 2 explicit boxes (one turned) and 3 explicit robots, then 3
+// generated lights, 70 boxes of random yaw and 400 robots, so that many draws are rejected
+// against walls, boxes, lights and robots.
+Json crowded(std::uint64_t seed) {
+  Json doc = Json::parse(R"({
+    "arena": {"width_m": 3.0, "height_m": 2.5},
+    "boxes": [{"x_m": 1.0, "y_m": 1.0, "size_x_m": 0.4, "size_y_m": 0.05, "yaw_rad": 0.7},
+              {"x_m": 2.2, "y_m": 0.6, "size_x_m": 0.3, "size_y_m": 0.3}],
+    "robots": [{"x_m": 0.5, "y_m": 0.5}, {"x_m": 0.62, "y_m": 0.5}, {"x_m": 2.7, "y_m": 2.2}],
+    "generate": {"robots": 400, "boxes": 70, "lights": 3, "clearance_m": 0.02,
+                 "wall_clearance_m": 0.03,
+                 "box": {"size_x_m": 0.12, "size_y_m": 0.05}}})");
+  doc["seed"] = seed;
+  doc["robot"] = kEpuck;
+  doc["vehicle"] = Json::parse(kIdleController);
+  return doc;
+}
+
+std::uint64_t placementHash(const Scenario& s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const Light& l : s.world.lights) h = fnv(h, {l.x_m, l.y_m});
+  for (const Box& b : s.world.boxes) h = fnv(h, {b.x_m, b.y_m, b.yaw_rad});
+  for (const RobotSpec& r : s.robots) h = fnv(h, {r.pose.x_m, r.pose.y_m, r.pose.yaw_rad});
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("scenario generator: crowded worlds keep their placements and every clearance",
+          "[scenario]") {
+  const double r = 0.037, c = 0.02, wc = 0.03;
+  // Committed values, from the generator that tested every draw against every object placed
+  // before it (b71746c); they change only when the generated worlds change on purpose.
+  const std::pair<std::uint64_t, std::uint64_t> expected[] = {{1, 0x46dba7e732f42f69ull},
+                                                              {2, 0xde220bb7332b9cbfull}};
+  for (const auto& [seed, hash] : expected) {
+    INFO("seed " << seed);
+    const Scenario s = scenarioFromJson(crowded(seed), kInlineFile);
+    REQUIRE(s.robots.size() == 403);
+    REQUIRE(s.world.boxes.size() == 72);
+    REQUIRE(s.world.lights.size() == 3);
+    CHECK(placementHash(s) == hash);
+    // Every pair, the slow way.
+    int violations = 0;
+    for (std::size_t i = 3; i < s.robots.size(); ++i) {
+      const Pose& p = s.robots[i].pose;
+      violations +=
+          !(p.x_m >= r + wc && p.y_m >= r + wc && p.x_m <= 3.0 - r - wc && p.y_m <= 2.5 - r - wc);
+      for (std::size_t j = 0; j < i; ++j) {
+        const Pose& q = s.robots[j].pose;
+        violations += std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) <= 2 * r + c;
+      }
+      for (const Box& b : s.world.boxes) violations += pointBoxDistance(p.x_m, p.y_m, b) <= r + c;
+    }
+    for (std::size_t i = 2; i < s.world.boxes.size(); ++i) {
+      const Box& b = s.world.boxes[i];
+      const double br = 0.5 * std::hypot(b.size_x_m, b.size_y_m);
+      for (std::size_t j = 0; j < i; ++j) {
+        const Box& o = s.world.boxes[j];
+        violations += std::hypot(o.x_m - b.x_m, o.y_m - b.y_m) <=
+                      br + 0.5 * std::hypot(o.size_x_m, o.size_y_m) + c;
+      }
+      for (const Light& l : s.world.lights) violations += pointBoxDistance(l.x_m, l.y_m, b) <= c;
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Pose& p = s.robots[k].pose;
+        violations += pointBoxDistance(p.x_m, p.y_m, b) <= r + c;
+      }
+    }
+    for (const Light& l : s.world.lights) {
+      for (std::size_t k = 0; k < 2; ++k)
+        violations += pointBoxDistance(l.x_m, l.y_m, s.world.boxes[k]) <= c;
+    }
+    CHECK(violations == 0);
   }
 }
