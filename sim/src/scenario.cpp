@@ -1,7 +1,9 @@
 #include "vehicles/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 
 #include "json_read.h"
@@ -97,6 +99,69 @@ double distanceToBox(double x, double y, const Box& b) {
   return std::hypot(dx, dy);
 }
 
+namespace {
+
+// The objects placed so far, by a uniform grid of buckets over the arena, so that a draw is
+// tested only against the objects near it. The answers are those of testing every object:
+// everything outside the square a query visits is farther from its centre than the square's
+// half-width, which each caller chooses so that such objects pass the test anyway.
+class Buckets {
+ public:
+  // cell_m: the preferred bucket size; expected: about how many objects will be added (the
+  // grid has at most about 4 buckets per object, however large the arena).
+  Buckets(const WorldDef& w, double cell_m, std::size_t expected) {
+    const double most = 4.0 * static_cast<double>(expected) + 1024;
+    cell_m_ = std::max({cell_m, 1e-3, std::sqrt(w.width_m * w.height_m / most),
+                        std::max(w.width_m, w.height_m) / most});
+    nx_ = static_cast<int>(std::ceil(w.width_m / cell_m_));
+    ny_ = static_cast<int>(std::ceil(w.height_m / cell_m_));
+    head_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), kNone);
+  }
+  void add(double x, double y) {
+    const std::size_t b = bucket(column(x), row(y));
+    next_.push_back(head_[b]);
+    head_[b] = static_cast<std::uint32_t>(next_.size() - 1);
+  }
+  // Whether clear(k) holds for every object k (numbered from 0 in the order added) within the
+  // square of half-width half_m around (x, y); it may be asked of objects outside it, too.
+  template <class Clear>
+  bool allClear(double x, double y, double half_m, Clear clear) const {
+    for (int j = row(y - half_m); j <= row(y + half_m); ++j) {
+      for (int i = column(x - half_m); i <= column(x + half_m); ++i) {
+        for (std::uint32_t k = head_[bucket(i, j)]; k != kNone; k = next_[k]) {
+          if (!clear(k)) return false;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  // Anything outside the arena (explicit objects may be) counts in the nearest bucket: the
+  // clamp keeps a coordinate's bucket monotone in it.
+  int column(double x) const {
+    return static_cast<int>(std::clamp(std::floor(x / cell_m_), 0.0, nx_ - 1.0));
+  }
+  int row(double y) const {
+    return static_cast<int>(std::clamp(std::floor(y / cell_m_), 0.0, ny_ - 1.0));
+  }
+  std::size_t bucket(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(i);
+  }
+  double cell_m_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::uint32_t> head_;  // per bucket: the last object added to it, or kNone
+  std::vector<std::uint32_t> next_;  // per object: the one added before it to its bucket
+};
+
+// The half-width of a query square for a test that passes beyond distance d_m, widened for
+// rounding in the coordinates and in the distance functions.
+double reach(double d_m) { return d_m * 1.001 + 1e-6; }
+
+}  // namespace
+
 void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
               std::vector<RobotSpec>& robots, const RobotSpec& robot_template,
               double robot_radius_m) {
@@ -108,19 +173,37 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
                              " attempts: the arena is too crowded for these clearances");
   };
   const double c = gen.clearance_m;
-  // Lights: points on the floor, clear of the walls and of every box.
+  const double rr = robot_radius_m;
+  // Each draw is tested only against the objects in the buckets near it (see Buckets), so that
+  // generation takes time in proportion to the objects placed rather than to their square.
+  double box_radius_m = gen.boxes > 0 ? boxRadius(gen.box) : 0.0;  // the largest of any box
+  for (const Box& b : world.boxes) box_radius_m = std::max(box_radius_m, boxRadius(b));
+  const auto count = [](std::size_t placed, int generated) {
+    return placed + static_cast<std::size_t>(generated);
+  };
+  Buckets box_buckets(world, 2 * box_radius_m + c, count(world.boxes.size(), gen.boxes));
+  for (const Box& b : world.boxes) box_buckets.add(b.x_m, b.y_m);
+  Buckets light_buckets(world, box_radius_m + c, count(world.lights.size(), gen.lights));
+  for (const Light& l : world.lights) light_buckets.add(l.x_m, l.y_m);
+  Buckets robot_buckets(world, 2 * rr + c, count(robots.size(), gen.robots));
+  for (const RobotSpec& o : robots) robot_buckets.add(o.pose.x_m, o.pose.y_m);
+
+  // Lights: points on the floor, clear of the walls and of every box (a box whose centre is
+  // farther than its radius plus the clearance is clear).
   for (int k = 0; k < gen.lights; ++k) {
     int attempt = 0;
     for (; attempt < kAttempts; ++attempt) {
       const double x = rng.uniform(0, world.width_m), y = rng.uniform(0, world.height_m);
       if (!inside(world, x, y, gen.wall_clearance_m)) continue;
-      bool clear = true;
-      for (const Box& b : world.boxes) clear = clear && distanceToBox(x, y, b) > c;
+      const bool clear = box_buckets.allClear(x, y, reach(box_radius_m + c), [&](std::size_t b) {
+        return distanceToBox(x, y, world.boxes[b]) > c;
+      });
       if (!clear) continue;
       Light l = gen.light;
       l.x_m = x;
       l.y_m = y;
       world.lights.push_back(l);
+      light_buckets.add(x, y);
       break;
     }
     if (attempt == kAttempts) fail("light", k);
@@ -136,17 +219,26 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
       b.yaw_rad = gen.random_box_yaw ? rng.uniform(-std::numbers::pi, std::numbers::pi) : 0.0;
       const double r = boxRadius(b);
       if (!inside(world, b.x_m, b.y_m, r + gen.wall_clearance_m)) continue;
-      bool clear = true;
-      for (const Box& o : world.boxes) {
-        clear = clear && std::hypot(o.x_m - b.x_m, o.y_m - b.y_m) > r + boxRadius(o) + c;
-      }
-      for (const Light& l : world.lights) clear = clear && distanceToBox(l.x_m, l.y_m, b) > c;
-      // Robots given explicitly are already in place.
-      for (const RobotSpec& o : robots) {
-        clear = clear && distanceToBox(o.pose.x_m, o.pose.y_m, b) > robot_radius_m + c;
-      }
+      const bool clear =
+          box_buckets.allClear(b.x_m, b.y_m, reach(r + box_radius_m + c),
+                               [&](std::size_t j) {
+                                 const Box& o = world.boxes[j];
+                                 return std::hypot(o.x_m - b.x_m, o.y_m - b.y_m) >
+                                        r + boxRadius(o) + c;
+                               }) &&
+          light_buckets.allClear(b.x_m, b.y_m, reach(r + c),
+                                 [&](std::size_t j) {
+                                   const Light& l = world.lights[j];
+                                   return distanceToBox(l.x_m, l.y_m, b) > c;
+                                 }) &&
+          // Robots given explicitly are already in place.
+          robot_buckets.allClear(b.x_m, b.y_m, reach(r + rr + c), [&](std::size_t j) {
+            const Pose& o = robots[j].pose;
+            return distanceToBox(o.x_m, o.y_m, b) > rr + c;
+          });
       if (!clear) continue;
       world.boxes.push_back(b);
+      box_buckets.add(b.x_m, b.y_m);
       break;
     }
     if (attempt == kAttempts) fail("box", k);
@@ -155,19 +247,25 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
   for (int k = 0; k < gen.robots; ++k) {
     int attempt = 0;
     for (; attempt < kAttempts; ++attempt) {
-      RobotSpec spec = robot_template;
-      spec.pose.x_m = rng.uniform(0, world.width_m);
-      spec.pose.y_m = rng.uniform(0, world.height_m);
-      spec.pose.yaw_rad = rng.uniform(-std::numbers::pi, std::numbers::pi);
-      const double x = spec.pose.x_m, y = spec.pose.y_m;
-      if (!inside(world, x, y, robot_radius_m + gen.wall_clearance_m)) continue;
-      bool clear = true;
-      for (const Box& b : world.boxes) clear = clear && distanceToBox(x, y, b) > robot_radius_m + c;
-      for (const RobotSpec& o : robots) {
-        clear = clear && std::hypot(o.pose.x_m - x, o.pose.y_m - y) > 2 * robot_radius_m + c;
-      }
+      Pose pose;
+      pose.x_m = rng.uniform(0, world.width_m);
+      pose.y_m = rng.uniform(0, world.height_m);
+      pose.yaw_rad = rng.uniform(-std::numbers::pi, std::numbers::pi);
+      const double x = pose.x_m, y = pose.y_m;
+      if (!inside(world, x, y, rr + gen.wall_clearance_m)) continue;
+      const bool clear = box_buckets.allClear(x, y, reach(rr + box_radius_m + c),
+                                              [&](std::size_t b) {
+                                                return distanceToBox(x, y, world.boxes[b]) > rr + c;
+                                              }) &&
+                         robot_buckets.allClear(x, y, reach(2 * rr + c), [&](std::size_t j) {
+                           const Pose& o = robots[j].pose;
+                           return std::hypot(o.x_m - x, o.y_m - y) > 2 * rr + c;
+                         });
       if (!clear) continue;
+      RobotSpec spec = robot_template;  // (copied once placed: it holds JSON documents)
+      spec.pose = pose;
       robots.push_back(std::move(spec));
+      robot_buckets.add(x, y);
       break;
     }
     if (attempt == kAttempts) fail("robot", k);
