@@ -341,6 +341,7 @@ struct World::Impl {
   std::vector<Pose> previous;                    // poses before the last integration
   std::uint64_t tick = 0;
   Grid box_grid, robot_grid;
+  double grid_cell_m = 0.2;   // robot_grid's cell size as asked for (see addRobot)
   double max_radius_m = 0.0;  // over all robots
   double max_reach_m = 0.0;   // sensor offset + ray length, over all robots
   std::unique_ptr<ThreadPool> pool;
@@ -502,11 +503,20 @@ struct World::Impl {
 
   double time_s() const { return static_cast<double>(tick) * def.dt_s; }
 
+  // Robots [0, gridded) are in robot_grid. addRobot leaves the robots it adds since the last
+  // rebuild out of it (rebuilding for each robot made adding N robots take time in N^2);
+  // sense() and collide() rebuild it, and the queries of a pose test the ones left out
+  // (pendingRobots()).
+  std::size_t gridded = 0;
+
   void rebuildRobotGrid() {
     robot_grid.fillPoints(robots.size(), [&](std::size_t i) {
       return std::pair{robots[i].pose.x_m, robots[i].pose.y_m};
     });
+    gridded = robots.size();
   }
+  // The robots added since the grid was last rebuilt, as a range of ids.
+  std::pair<std::size_t, std::size_t> pendingRobots() const { return {gridded, robots.size()}; }
 
   double castRay(double x, double y, double yaw, double max_m, double z, double elevation,
                  int ignore) const {
@@ -534,14 +544,15 @@ struct World::Impl {
     box_grid.query(x0, y0, x1, y1, [&](std::uint32_t k) {
       best = nearerHit(best, rayBox(x, y, dx, dy, frames[k]), z, rise, frames[k].top);
     });
+    const auto hit = [&](std::size_t j) {
+      if (static_cast<int>(j) == ignore) return;
+      const RobotState& r = robots[j];
+      const double t = rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
+      best = nearerHit(best, t, z, rise, r.model->height_m);
+    };
     robot_grid.query(x0 - max_radius_m, y0 - max_radius_m, x1 + max_radius_m, y1 + max_radius_m,
-                     [&](std::uint32_t j) {
-                       if (static_cast<int>(j) == ignore) return;
-                       const RobotState& r = robots[j];
-                       const double t =
-                           rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
-                       best = nearerHit(best, t, z, rise, r.model->height_m);
-                     });
+                     hit);
+    for (auto [j, end] = pendingRobots(); j < end; ++j) hit(j);
     return best;
   }
 
@@ -1032,14 +1043,15 @@ struct World::Impl {
         worst = std::max(worst, length(px, py));
       }
     });
+    const auto against = [&](std::size_t j) {
+      if (j == i) return;
+      const RobotState& o = robots[j];
+      const double d = length(o.pose.x_m - p.x_m, o.pose.y_m - p.y_m);
+      worst = std::max(worst, rad + o.model->body_radius_m - d);
+    };
     const double reach = rad + max_radius_m;
-    robot_grid.query(p.x_m - reach, p.y_m - reach, p.x_m + reach, p.y_m + reach,
-                     [&](std::uint32_t j) {
-                       if (j == i) return;
-                       const RobotState& o = robots[j];
-                       const double d = length(o.pose.x_m - p.x_m, o.pose.y_m - p.y_m);
-                       worst = std::max(worst, rad + o.model->body_radius_m - d);
-                     });
+    robot_grid.query(p.x_m - reach, p.y_m - reach, p.x_m + reach, p.y_m + reach, against);
+    for (auto [j, end] = pendingRobots(); j < end; ++j) against(j);
     return worst;
   }
 
@@ -1201,7 +1213,7 @@ World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
                        });
   for (const Box& b : impl_->def.boxes) impl_->frames.push_back(frameOf(b));
   impl_->buildLightIndex();
-  impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, 0.2);
+  impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, impl_->grid_cell_m);
   impl_->rebuildRobotGrid();
 }
 
@@ -1277,9 +1289,16 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     }
   }
   if (s.max_sensor_offset_m > offset_before) s.buildLightIndex();
-  s.robot_grid.setup(s.def.width_m, s.def.height_m,
-                     std::max(2 * s.max_radius_m, s.max_reach_m + s.max_radius_m));
-  s.rebuildRobotGrid();
+  // A new cell size (a larger robot or reach) needs a new grid; otherwise the robot joins the
+  // grid at the next rebuild, which comes once more than 4 sqrt(N) robots (at least 64) are
+  // left out. Each rebuild takes time in N and each left-out robot is tested on its own, so
+  // that adding N robots takes time in N^1.5 rather than N^2.
+  const double cell_m = std::max(2 * s.max_radius_m, s.max_reach_m + s.max_radius_m);
+  if (cell_m != s.grid_cell_m) {
+    s.grid_cell_m = cell_m;
+    s.robot_grid.setup(s.def.width_m, s.def.height_m, cell_m);
+    s.rebuildRobotGrid();
+  }
   const std::size_t id = s.robots.size() - 1;
   if (s.overlap(id) > s.def.tolerance_m) {
     s.robots.pop_back();
@@ -1289,10 +1308,14 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     s.robot_events.pop_back();
     s.robot_constants.pop_back();
     s.robot_groups.pop_back();
-    s.rebuildRobotGrid();
+    if (s.gridded > s.robots.size()) s.rebuildRobotGrid();
     throw std::invalid_argument("robot " + std::to_string(id) + " at (" + std::to_string(pose.x_m) +
                                 ", " + std::to_string(pose.y_m) +
                                 ") overlaps a wall, a box or another robot");
+  }
+  if (static_cast<double>(s.robots.size() - s.gridded) >
+      std::max(64.0, 4 * std::sqrt(static_cast<double>(s.robots.size())))) {
+    s.rebuildRobotGrid();
   }
   return static_cast<int>(id);
 }
@@ -1300,9 +1323,12 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
 void World::sense() {
   Impl& s = *impl_;
   s.events.clear();
+  // The robot grid is current after collide(), which rebuilds it whenever poses change; after
+  // addRobot it may lack the latest robots.
+  if (s.gridded != s.robots.size()) s.rebuildRobotGrid();
   s.deliver();
-  // The robot grid is current: addRobot and collide() rebuild it whenever poses change. Each
-  // robot as a disc, in grid order, so that gathering a robot's neighbours reads them in a row.
+  // Each robot as a disc, in grid order, so that gathering a robot's neighbours reads them in a
+  // row.
   s.grid_discs.resize(s.robots.size());
   for (std::size_t k = 0; k < s.robots.size(); ++k) {
     const RobotState& o = s.robots[s.robot_grid.items[k]];

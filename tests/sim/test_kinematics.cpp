@@ -186,6 +186,43 @@ TEST_CASE("addRobot refuses overlapping poses and missing sensor groups", "[coll
   CHECK(w.robotCount() == 1);
 }
 
+TEST_CASE("addRobot refuses every overlap among many robots, before and after they are sensed",
+          "[collisions]") {
+  // 400 robots of radius 0.037 m on a lattice of pitch 0.15 m. After each one, a robot on top
+  // of the one just added and one on top of an earlier one must both be refused (the world
+  // adds robots to its grid in batches, so that either may be out of the grid then).
+  World w = openWorld(3.2);
+  const auto at = [](int k) { return Pose{0.1 + 0.15 * (k % 20), 0.1 + 0.15 * (k / 20), 0.0}; };
+  int refused = 0;
+  for (int k = 0; k < 400; ++k) {
+    REQUIRE(w.addRobot(bareModel(), at(k), idle()) == k);
+    for (const int near : {k, k / 2}) {
+      const Pose p = at(near);
+      try {
+        w.addRobot(bareModel(), {p.x_m + 0.05, p.y_m + 0.02, 0.0}, idle());
+      } catch (const std::invalid_argument&) {
+        ++refused;
+      }
+    }
+  }
+  CHECK(refused == 800);
+  CHECK(w.robotCount() == 400);
+  // Rays find the latest robots, too: from 0.1 m left of each robot towards it, the ray meets
+  // its body at 0.1 - 0.037 m.
+  const auto rays = [&] {
+    int hits = 0;
+    for (int k = 0; k < 400; ++k) {
+      const Pose p = at(k);
+      const double d = w.castRay(p.x_m - 0.1, p.y_m, 0.0, 0.2, 0.01, 0.0, -1);
+      hits += std::abs(d - (0.1 - 0.037)) < 1e-9;
+    }
+    return hits;
+  };
+  CHECK(rays() == 400);
+  w.step();
+  CHECK(rays() == 400);
+}
+
 TEST_CASE("random wheel commands for 10^5 steps: nobody leaves or tunnels", "[collisions][abuse]") {
   WorldDef def;
   def.width_m = def.height_m = 2.0;
