@@ -3,7 +3,8 @@
 // constant density of 10 robots per square metre (3 boxes per square metre, one light), for
 // N = 10 ... 10000; the same with sensing only (no decide phase, a fixed command); and the
 // full step timed phase by phase (sense, decide, act: nanoseconds per robot-step). Each
-// iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds).
+// iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds). Last, setting such a
+// world up (generation and building) for N = 1000 ... 100000, in robots per second.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -113,10 +114,28 @@ void phases(benchmark::State& state) {
   state.counters["act_ns"] = perRobotStep(act);
 }
 
+// Setting a world up: the scenario with its generated placements, then the world built from it
+// (robot models, controllers, grids), in robots per second.
+void buildAll(benchmark::State& state) {
+  static const Registry registry = builtinRegistry();
+  const std::string root = VEHICLES_SOURCE_DIR;
+  const Json scenario = bench::benchScenario(static_cast<int>(state.range(0)), root);
+  for (auto _ : state) {
+    World world = buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
+    benchmark::DoNotOptimize(world.robotCount());
+    state.PauseTiming();  // (the world's destruction is not timed)
+    { World gone = std::move(world); }
+    state.ResumeTiming();
+  }
+  state.counters["robots_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(fullStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(radioStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(phases)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(buildAll)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
