@@ -358,7 +358,20 @@ struct World::Impl {
   };
   std::map<const RobotModel*, std::vector<GroupConstants>> constants;
   std::vector<const std::vector<GroupConstants>*> robot_constants;
-  std::vector<std::vector<SensorGroup*>> robot_groups;  // percept groups in model order
+  // Each robot's percept groups in model order, robot i's from group_begin[i], with the data
+  // sensing writes and deciding reads: one array in robot order, so that a robot's sensing
+  // need not look its groups up in the percept (the map's nodes and each group's vectors are
+  // heap objects of their own; the vectors never change size after addRobot, so the pointers
+  // hold).
+  struct GroupSlot {
+    SensorGroup* group;
+    double* raw;
+    double* value;
+  };
+  std::vector<GroupSlot> group_slots;
+  std::vector<std::size_t> group_begin = {0};  // size robots + 1
+  const GroupSlot* groupsOf(std::size_t i) const { return group_slots.data() + group_begin[i]; }
+  std::size_t groupCount(std::size_t i) const { return group_begin[i + 1] - group_begin[i]; }
 
   // Boxes that may occlude a light, by direction from it. Every box whose bounding circle,
   // inflated by the largest sensor offset (radius R), meets a ray from the light is listed in
@@ -737,18 +750,9 @@ struct World::Impl {
   // ns per robot-step at 10,000 robots). Stage k (0, 1, 2) comes one robot after stage k - 1
   // and reads only memory that stage k - 1 asked for, so that a hint never waits itself:
   // stage 0 three robots ahead, stage 2 one robot ahead (prefetchAhead).
-  // Stages 0 and 1 of both: the pointers to robot i's percept groups, then the groups.
-  void prefetchGroups(std::size_t i, int stage) const {
-    if (stage == 0) {
-      prefetchBytes(robot_groups[i].data(), robot_groups[i].size() * sizeof(SensorGroup*));
-    } else if (stage == 1) {
-      for (const SensorGroup* g : robot_groups[i]) prefetchBytes(g, sizeof(SensorGroup));
-    }
-  }
   void prefetchSense(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
     const double x = r.pose.x_m, y = r.pose.y_m;
-    prefetchGroups(i, stage);
     if (stage == 0) {
       // The rows of the grid cells gatherNear reads, and the light's bin.
       const double reach = proximityReach_m() + max_radius_m;
@@ -762,9 +766,9 @@ struct World::Impl {
         prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (empty: past the end)
       }
     } else {
-      for (SensorGroup* g : robot_groups[i]) {
-        prefetchForWrite(g->value.data());
-        prefetchForWrite(g->raw.data());
+      for (std::size_t k = 0; k < groupCount(i); ++k) {
+        prefetchForWrite(groupsOf(i)[k].value);
+        prefetchForWrite(groupsOf(i)[k].raw);
       }
       const double reach = proximityReach_m();
       box_grid.queryIndex(x - reach, y - reach, x + reach, y + reach,
@@ -786,9 +790,13 @@ struct World::Impl {
   void prefetchDecide(std::size_t i, int stage) const {
     const RobotState& r = robots[i];
     r.controller.prefetch(stage);
-    prefetchGroups(i, stage);
-    if (stage == 2) {
-      for (const SensorGroup* g : robot_groups[i]) {
+    if (stage == 1) {
+      for (std::size_t k = 0; k < groupCount(i); ++k) {
+        prefetchBytes(groupsOf(i)[k].group, sizeof(SensorGroup));
+      }
+    } else if (stage == 2) {
+      for (std::size_t k = 0; k < groupCount(i); ++k) {
+        const SensorGroup* g = groupsOf(i)[k].group;
         for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
       }
       prefetchBytes(r.decision.contributions.data(), 0);
@@ -881,9 +889,8 @@ struct World::Impl {
       // The lookup table, multiplicative noise, clamping to the table's range and
       // normalisation (g.normalise(raw), with the span's inverse kept per group).
       RandomStream noise(def.seed, i, tick, k.purpose);
-      SensorGroup& out = *robot_groups[i][gi];
-      double* const raw_out = out.raw.data();
-      double* const value_out = out.value.data();
+      double* const raw_out = groupsOf(i)[gi].raw;
+      double* const value_out = groupsOf(i)[gi].value;
       const bool noisy = g.noise;
       for (std::size_t n = 0; n < count; ++n) {
         const LookupTable::Sample t = g.table.at(stimulus[n]);
@@ -1274,9 +1281,11 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     }
   }
   s.robot_constants.push_back(&consts);
-  std::vector<SensorGroup*> outs;
-  for (const auto& g : model->groups) outs.push_back(&s.robots.back().percept.groups[g.name]);
-  s.robot_groups.push_back(std::move(outs));
+  for (const auto& g : model->groups) {
+    SensorGroup& out = s.robots.back().percept.groups[g.name];
+    s.group_slots.push_back({&out, out.raw.data(), out.value.data()});
+  }
+  s.group_begin.push_back(s.group_slots.size());
   // Grids sized for the largest robot and sensor reach.
   s.max_radius_m = std::max(s.max_radius_m, model->body_radius_m);
   const double offset_before = s.max_sensor_offset_m;
@@ -1307,7 +1316,8 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     s.previous.pop_back();
     s.robot_events.pop_back();
     s.robot_constants.pop_back();
-    s.robot_groups.pop_back();
+    s.group_begin.pop_back();
+    s.group_slots.resize(s.group_begin.back());
     if (s.gridded > s.robots.size()) s.rebuildRobotGrid();
     throw std::invalid_argument("robot " + std::to_string(id) + " at (" + std::to_string(pose.x_m) +
                                 ", " + std::to_string(pose.y_m) +
