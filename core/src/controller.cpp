@@ -257,14 +257,21 @@ const Contribution* largestShare(const std::vector<Contribution>& contributions)
 
 }  // namespace
 
+// What a tick reads of a node, in one array in node order: its object, and its result cached for
+// the tick (rebuilt in place every tick, keeping its storage). The Node itself (name, JSON
+// pointer, ownership) is read only on a node's first evaluation and on errors.
+struct Slot {
+  Behavior* behavior = nullptr;  // exactly one of the two is set
+  Arbiter* arbiter = nullptr;
+  std::uint64_t evaluated_in = 0;  // generation in which result was computed
+  bool in_progress = false;
+  Arbitration result;
+};
+
+// What every tick reads comes first (see Controller::prefetch): a tick of a controller in a
+// large simulation waits for each cache line of its state it reads.
 struct Controller::Impl : TickContext {
-  std::vector<Node> nodes;
-  Input root;
-  // Per-tick evaluation cache; each node's result is rebuilt in place every tick, keeping its
-  // storage.
-  std::vector<Arbitration> cache;
-  std::vector<std::uint64_t> evaluated_in;  // generation in which cache[i] was computed
-  std::vector<char> in_progress;
+  std::vector<Slot> slots;
   std::uint64_t generation = 0;
   // Tick state: the percept and the decision being written (set only inside step). Messages and
   // state changes are written over the decision's earlier ones in place; the lists are cut to
@@ -273,6 +280,8 @@ struct Controller::Impl : TickContext {
   Decision* out = nullptr;
   std::size_t messages = 0;
   std::size_t changes = 0;
+  Input root;
+  std::vector<Node> nodes;
   Memory memory_;
   // Elements dropped from a decision's lists, kept for reuse (see truncate / append).
   std::vector<Contribution> spare_contributions;
@@ -292,37 +301,37 @@ struct Controller::Impl : TickContext {
   }
 
   const Arbitration& evaluate(NodeId id) override {
-    if (id >= evaluated_in.size()) throw std::logic_error("evaluate: no such node");
-    Arbitration& result = cache[id];
-    if (evaluated_in[id] == generation) return result;
-    if (in_progress[id]) throw std::logic_error("evaluate: cycle through " + nodes[id].name);
+    if (id >= slots.size()) throw std::logic_error("evaluate: no such node");
+    Slot& slot = slots[id];
+    Arbitration& result = slot.result;
+    if (slot.evaluated_in == generation) return result;
+    if (slot.in_progress) throw std::logic_error("evaluate: cycle through " + nodes[id].name);
     // Cleared on every exit, so that an exception (e.g. a PerceptError) leaves the node usable.
     struct Guard {
-      char& flag;
-      ~Guard() { flag = 0; }
-    } guard{in_progress[id] = 1};
-    Node& node = nodes[id];
-    // (cache is never resized during a tick, so result stays valid while inputs are evaluated)
-    if (node.behavior) {
-      Proposal p = node.behavior->step(*current);
+      bool& flag;
+      ~Guard() { flag = false; }
+    } guard{slot.in_progress = true};
+    // (slots is never resized during a tick, so result stays valid while inputs are evaluated)
+    if (slot.behavior) {
+      Proposal p = slot.behavior->step(*current);
       p.activation = std::isnan(p.activation) ? 0.0 : std::clamp(p.activation, 0.0, 1.0);
       p.command = clamped(p.command);
       const double weight = p.active() ? 1.0 : 0.0;
       if (result.contributions.size() == 1) {
-        // Only this function writes the cache: the one entry is this behaviour's, named on its
-        // first evaluation.
+        // Only this function writes a behaviour's result: the one entry is this behaviour's, named
+        // on its first evaluation.
         result.contributions.front().activation = p.activation;
         result.contributions.front().weight = weight;
       } else {
         result.clear();
-        result.add(node.name, p.activation, weight);
+        result.add(nodes[id].name, p.activation, weight);
       }
       result.proposal = p;
     } else {
       result.clear();
-      node.arbiter->arbitrate(*this, result);
+      slot.arbiter->arbitrate(*this, result);
     }
-    evaluated_in[id] = generation;
+    slot.evaluated_in = generation;
     return result;
   }
 };
@@ -362,10 +371,9 @@ Controller Controller::fromJson(const Json& config, const Registry& registry,
     }
     impl->root = builder.input(config["arbiter"], where / "arbiter");
     builder.rejectCycles();
-    const std::size_t n = impl->nodes.size();
-    impl->cache.resize(n);
-    impl->evaluated_in.assign(n, 0);
-    impl->in_progress.assign(n, 0);
+    for (const Node& node : impl->nodes) {
+      impl->slots.push_back({node.behavior.get(), node.arbiter.get(), 0, false, {}});
+    }
     return Controller(std::move(impl));
   } catch (const ConfigError& e) {
     throw e.inFile(file);
@@ -399,13 +407,13 @@ void Controller::step(const Percept& percept, Decision& out) {
   const bool active = result.proposal.activation > s.root.threshold;
   out.activation = active ? result.proposal.activation : 0.0;
   out.command = active ? clamped(result.proposal.command) : WheelCommand{};
-  if (s.nodes[s.root.node].arbiter) {
+  if (s.slots[s.root.node].arbiter) {
     // Nothing reads the root's result again this tick, and an arbiter's result is rebuilt from
     // empty every tick: hand its trace over instead of copying it. (The root gets the
     // decision's old list, whose storage it reuses next tick; a fresh decision's list is given
     // the room first, so that the root does not grow its list again.)
     out.contributions.reserve(result.contributions.size());
-    std::swap(out.contributions, s.cache[s.root.node].contributions);
+    std::swap(out.contributions, s.slots[s.root.node].result.contributions);
   } else {
     // (a behaviour's cached entry is updated in place, so it must stay the controller's own)
     copyInto(out.contributions, result.contributions, s.spare_contributions);
@@ -424,20 +432,17 @@ void Controller::step(const Percept& percept, Decision& out) {
 void Controller::prefetch(int stage) const {
   const Impl& s = *impl_;
   if (stage <= 0) {
-    prefetchBytes(&s, sizeof(Impl));
+    // The part every tick reads (see Impl).
+    const auto* begin = reinterpret_cast<const char*>(&s);
+    prefetchBytes(begin, static_cast<std::size_t>(reinterpret_cast<const char*>(&s.nodes) - begin));
   } else if (stage == 1) {
-    prefetchBytes(s.nodes.data(), s.nodes.size() * sizeof(Node));
-    prefetchBytes(s.cache.data(), s.cache.size() * sizeof(Arbitration));
-    prefetchBytes(s.evaluated_in.data(), s.evaluated_in.size() * sizeof(std::uint64_t));
-    prefetchBytes(s.in_progress.data(), s.in_progress.size());
+    prefetchBytes(s.slots.data(), s.slots.size() * sizeof(Slot));
   } else {
-    for (const Node& node : s.nodes) {
-      prefetchBytes(
-          node.behavior ? static_cast<const void*>(node.behavior.get()) : node.arbiter.get(),
-          kObjectBytes);
-    }
-    for (const Arbitration& a : s.cache) {
-      prefetchBytes(a.contributions.data(), a.contributions.size() * sizeof(Contribution));
+    for (const Slot& slot : s.slots) {
+      prefetchBytes(slot.behavior ? static_cast<const void*>(slot.behavior) : slot.arbiter,
+                    kObjectBytes);
+      const auto& c = slot.result.contributions;
+      prefetchBytes(c.data(), c.size() * sizeof(Contribution));
     }
   }
 }

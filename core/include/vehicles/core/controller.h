@@ -43,8 +43,8 @@ class Controller {
   // reads, so that a host stepping many controllers in turn need not wait for each one's
   // state, scattered over the heap (the simulator at 10,000 robots decides in about half the
   // time). In three stages, each reading only what the one before asked for: stage 0 the
-  // controller's own object, 1 its node and evaluation-cache arrays, 2 the behaviour and
-  // arbiter objects and the cached traces. Call stage 0 for the controller three ahead,
+  // controller's own object, 1 its array of nodes' objects and cached results, 2 the behaviour
+  // and arbiter objects and the cached traces. Call stage 0 for the controller three ahead,
   // stage 1 for the one two ahead and stage 2 for the next.
   void prefetch(int stage) const;
 
