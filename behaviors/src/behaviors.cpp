@@ -56,27 +56,41 @@ Wiring::Wiring(WiringDef def) : def_(std::move(def)) {}
 
 Proposal Wiring::step(const Percept& percept) {
   const SensorGroup& g = percept.group(def_.sensor);
-  // Pose weights are recomputed only when the poses change (normally never after tick 0).
-  if (!def_.weights && (pose_weights_.empty() || pose_y_m_ != g.y_m)) {
-    pose_weights_ = poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
-    pose_y_m_ = g.y_m;
-  }
-  const auto& weights = def_.weights ? *def_.weights : pose_weights_;
-  if (weights.size() != 2 || weights[0].size() != g.size() || weights[1].size() != g.size()) {
-    // (append, not operator+: GCC 12 warns falsely about "x" + std::string temporaries)
-    std::string shape = std::to_string(weights.size()).append(" rows of");
-    for (const auto& row : weights) shape.append(" ").append(std::to_string(row.size()));
-    throw PerceptError("behaviour weights must be 2 rows of " + std::to_string(g.size()) +
-                       " (the size of sensor group \"" + def_.sensor + "\"), not " + shape);
+  const std::size_t n = g.size();
+  const double* w0;  // the weights' rows: left motor, right motor
+  const double* w1;
+  if (def_.weights) {
+    const auto& weights = *def_.weights;
+    if (weights.size() != 2 || weights[0].size() != n || weights[1].size() != n) {
+      // (append, not operator+: GCC 12 warns falsely about "x" + std::string temporaries)
+      std::string shape = std::to_string(weights.size()).append(" rows of");
+      for (const auto& row : weights) shape.append(" ").append(std::to_string(row.size()));
+      throw PerceptError("behaviour weights must be 2 rows of " + std::to_string(n) +
+                         " (the size of sensor group \"" + def_.sensor + "\"), not " + shape);
+    }
+    w0 = weights[0].data();
+    w1 = weights[1].data();
+  } else {
+    // Pose weights are recomputed only when the poses change (normally never after tick 0).
+    const bool same_poses = pose_cache_.size() == 3 * n && g.y_m.size() == n &&
+                            std::equal(g.y_m.begin(), g.y_m.end(), pose_cache_.begin());
+    if (!same_poses) {
+      const auto weights = poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
+      pose_cache_ = g.y_m;
+      pose_cache_.insert(pose_cache_.end(), weights[0].begin(), weights[0].end());
+      pose_cache_.insert(pose_cache_.end(), weights[1].begin(), weights[1].end());
+    }
+    w0 = pose_cache_.data() + n;
+    w1 = pose_cache_.data() + 2 * n;
   }
   double drive[2] = {0.0, 0.0};
   double stimulus = 0.0;
-  for (std::size_t j = 0; j < g.size(); ++j) {
+  for (std::size_t j = 0; j < n; ++j) {
     const double s = std::clamp(g.value[j], 0.0, 1.0);
     stimulus = std::max(stimulus, s);
     const double f = applyTransfer(def_.transfer, s, def_.center, def_.slope, def_.width);
-    drive[0] += weights[0][j] * f;
-    drive[1] += weights[1][j] * f;
+    drive[0] += w0[j] * f;
+    drive[1] += w1[j] * f;
   }
   Proposal p;
   p.command = clamped({def_.bias + def_.gain * drive[0], def_.bias + def_.gain * drive[1]});

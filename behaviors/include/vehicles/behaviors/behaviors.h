@@ -50,9 +50,10 @@ class Wiring : public Behavior {
 
  private:
   WiringDef def_;
-  // Cache of poseWeights() for the poses last seen (a pure function of them).
-  std::vector<std::vector<double>> pose_weights_;
-  std::vector<double> pose_y_m_;
+  // Cache of poseWeights() for the poses last seen (a pure function of them), in one array that
+  // a tick reads in a row: the n sensors' y_m, then row 0 and row 1 of the weights; empty
+  // before the first tick.
+  std::vector<double> pose_cache_;
 };
 
 // The default weights for a group's sensor poses (see WiringDef::weights).
