@@ -4,16 +4,23 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace vehicles {
 
 inline constexpr std::size_t kCacheLineBytes = 64;
 
-// Every cache line of [p, p + bytes) (the line of p when bytes is 0).
+// Every cache line of [p, p + bytes) (the line of p when bytes is 0), the first and last too
+// when the range does not start at a line's start.
 inline void prefetchBytes(const void* p, std::size_t bytes) {
 #if defined(__GNUC__)
-  const char* const c = static_cast<const char*>(p);
-  for (std::size_t k = 0; k == 0 || k < bytes; k += kCacheLineBytes) __builtin_prefetch(c + k);
+  const auto start = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t first = start & ~std::uintptr_t{kCacheLineBytes - 1};
+  const std::uintptr_t last =
+      (start + (bytes > 0 ? bytes - 1 : 0)) & ~std::uintptr_t{kCacheLineBytes - 1};
+  for (std::uintptr_t line = first; line <= last; line += kCacheLineBytes) {
+    __builtin_prefetch(reinterpret_cast<const void*>(line));
+  }
 #else
   (void)p;
   (void)bytes;
