@@ -367,6 +367,7 @@ struct World::Impl {
     SensorGroup* group;
     double* raw;
     double* value;
+    std::size_t count;  // sensors (the size of raw and value)
   };
   std::vector<GroupSlot> group_slots;
   std::vector<std::size_t> group_begin = {0};  // size robots + 1
@@ -754,7 +755,13 @@ struct World::Impl {
     const RobotState& r = robots[i];
     const double x = r.pose.x_m, y = r.pose.y_m;
     if (stage == 0) {
-      // The rows of the grid cells gatherNear reads, and the light's bin.
+      // What sensing writes (its address is at hand), the rows of the grid cells gatherNear
+      // reads, and the light's bin.
+      for (std::size_t k = 0; k < groupCount(i); ++k) {
+        const GroupSlot& slot = groupsOf(i)[k];
+        prefetchForWrite(slot.raw, slot.count * sizeof(double));
+        prefetchForWrite(slot.value, slot.count * sizeof(double));
+      }
       const double reach = proximityReach_m() + max_radius_m;
       for (const Grid* g : {&box_grid, &robot_grid}) {
         const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
@@ -766,10 +773,6 @@ struct World::Impl {
         prefetchBytes(li.entries.data() + li.start[li.bin(x, y)], 0);  // (empty: past the end)
       }
     } else {
-      for (std::size_t k = 0; k < groupCount(i); ++k) {
-        prefetchForWrite(groupsOf(i)[k].value);
-        prefetchForWrite(groupsOf(i)[k].raw);
-      }
       const double reach = proximityReach_m();
       box_grid.queryIndex(x - reach, y - reach, x + reach, y + reach,
                           [&](std::uint32_t k) { prefetchBytes(&frames[box_grid.items[k]], 0); });
@@ -1283,7 +1286,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   s.robot_constants.push_back(&consts);
   for (const auto& g : model->groups) {
     SensorGroup& out = s.robots.back().percept.groups[g.name];
-    s.group_slots.push_back({&out, out.raw.data(), out.value.data()});
+    s.group_slots.push_back({&out, out.raw.data(), out.value.data(), out.size()});
   }
   s.group_begin.push_back(s.group_slots.size());
   // Grids sized for the largest robot and sensor reach.
