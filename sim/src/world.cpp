@@ -682,7 +682,8 @@ struct World::Impl {
   struct Disc {
     double x, y, r, top;
   };
-  std::vector<Disc> grid_discs;  // sense(): the robots as discs, in robot_grid.items order
+  std::vector<Disc> grid_discs;        // sense(): the robots as discs, in robot_grid.items order
+  std::vector<std::uint32_t> disc_of;  // sense(): robot i's index in grid_discs
 
   struct SenseScratch {
     // What a robot's proximity rays may hit: boxes and the other robots.
@@ -738,10 +739,11 @@ struct World::Impl {
       }
     });
     const double rreach = reach + max_radius_m;
+    const std::uint32_t self = disc_of[i];  // (not items[k] == i: one read, not one a cell row)
     robot_grid.queryIndex(x - rreach, y - rreach, x + rreach, y + rreach, [&](std::uint32_t k) {
       const Disc& d = grid_discs[k];
       const double dx = d.x - x, dy = d.y - y, limit = reach + d.r;
-      if (dx * dx + dy * dy <= limit * limit && robot_grid.items[k] != i) near.discs.push_back(d);
+      if (dx * dx + dy * dy <= limit * limit && k != self) near.discs.push_back(d);
     });
   }
 
@@ -1343,9 +1345,12 @@ void World::sense() {
   // Each robot as a disc, in grid order, so that gathering a robot's neighbours reads them in a
   // row.
   s.grid_discs.resize(s.robots.size());
+  s.disc_of.resize(s.robots.size());
   for (std::size_t k = 0; k < s.robots.size(); ++k) {
-    const RobotState& o = s.robots[s.robot_grid.items[k]];
+    const std::uint32_t i = s.robot_grid.items[k];
+    const RobotState& o = s.robots[i];
     s.grid_discs[k] = {o.pose.x_m, o.pose.y_m, o.model->body_radius_m, o.model->height_m};
+    s.disc_of[i] = static_cast<std::uint32_t>(k);
   }
   const bool hints = s.robots.size() >= kPrefetchMinRobots;
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
