@@ -185,18 +185,27 @@ double rayBox(double ox, double oy, double dx, double dy, const BoxFrame& b) {
   const double hx = b.hx, hy = b.hy;
   double t0 = 0.0, t1 = kInf;
   // Each axis narrows [t0, t1] to its slab; a ray parallel to a slab is inside it everywhere
-  // or nowhere. Selects, not branches (see rayDisc).
-  for (int axis = 0; axis < 2; ++axis) {
-    const double p = axis ? py : px, q = axis ? qy : qx, h = axis ? hy : hx;
-    const double inv_q = 1.0 / q;
-    const double a = (-h - p) * inv_q, z = (h - p) * inv_q;
-    const bool parallel = std::abs(q) < 1e-300, inside = !((p < -h) | (p > h));
+  // or nowhere. Selects, not branches (see rayDisc), except for the parallel case: it is rare
+  // (a ray along the box's axis to the last bit), so that its branch is predicted, and the
+  // selects it needed cost a third of the instructions.
+  const auto slab = [&](double p, double q, double h) {
     namespace bl = branchless;
-    const double lo = bl::select(parallel, bl::select(inside, -kInf, kInf), bl::min(a, z));
-    const double hi = bl::select(parallel, bl::select(inside, kInf, -kInf), bl::max(a, z));
+    double lo, hi;
+    if (std::abs(q) < 1e-300) [[unlikely]] {
+      const bool inside = !((p < -h) | (p > h));
+      lo = inside ? -kInf : kInf;
+      hi = inside ? kInf : -kInf;
+    } else {
+      const double inv_q = 1.0 / q;
+      const double a = (-h - p) * inv_q, z = (h - p) * inv_q;
+      lo = bl::min(a, z);
+      hi = bl::max(a, z);
+    }
     t0 = bl::max(t0, lo);
     t1 = bl::min(t1, hi);
-  }
+  };
+  slab(px, qx, hx);
+  slab(py, qy, hy);
   return branchless::select(t0 > t1, kInf, t0);
 }
 
