@@ -4,30 +4,28 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
 
 namespace vehicles {
 
 inline constexpr std::size_t kCacheLineBytes = 64;
 
 namespace detail {
-// Calls hint(line) for the start of every cache line of [p, p + bytes) (the line of p when
-// bytes is 0), the first and last too when the range does not start at a line's start.
+// Calls hint(a) for an address in every cache line of [p, p + bytes) (the line of p when bytes
+// is 0): p, every 64 bytes on, and the last byte, so that no line is missed when the range
+// does not start at a line's start; two hints for a range of up to a line, without a loop.
 template <class Hint>
 inline void eachLine(const void* p, std::size_t bytes, Hint hint) {
-  const auto start = reinterpret_cast<std::uintptr_t>(p);
-  const std::uintptr_t mask = ~std::uintptr_t{kCacheLineBytes - 1};
-  const std::uintptr_t last = (start + (bytes > 0 ? bytes - 1 : 0)) & mask;
-  for (std::uintptr_t line = start & mask; line <= last; line += kCacheLineBytes) {
-    hint(reinterpret_cast<void*>(line));
-  }
+  const char* const c = static_cast<const char*>(p);
+  hint(c);
+  for (std::size_t k = kCacheLineBytes; k < bytes; k += kCacheLineBytes) hint(c + k);
+  if (bytes > 1) hint(c + bytes - 1);
 }
 }  // namespace detail
 
 // Every cache line of [p, p + bytes), to be read (the line of p when bytes is 0).
 inline void prefetchBytes(const void* p, std::size_t bytes) {
 #if defined(__GNUC__)
-  detail::eachLine(p, bytes, [](void* line) { __builtin_prefetch(line); });
+  detail::eachLine(p, bytes, [](const char* a) { __builtin_prefetch(a); });
 #else
   (void)p;
   (void)bytes;
@@ -37,7 +35,7 @@ inline void prefetchBytes(const void* p, std::size_t bytes) {
 // Every cache line of [p, p + bytes), to be written.
 inline void prefetchForWrite(void* p, std::size_t bytes = 0) {
 #if defined(__GNUC__)
-  detail::eachLine(p, bytes, [](void* line) { __builtin_prefetch(line, 1); });
+  detail::eachLine(p, bytes, [](const char* a) { __builtin_prefetch(a, 1); });
 #else
   (void)p;
   (void)bytes;
