@@ -387,7 +387,7 @@ TEST_CASE("directly constructed wiring with malformed weights raises PerceptErro
   }
   SECTION("no rows at all") {
     vb::WiringDef def;
-    def.weights = std::vector<std::vector<double>>{};
+    def.weights.emplace();  // present, with no rows (not "= {}": GCC 12 warns falsely there)
     vb::Wiring w(def);
     CHECK_THROWS_AS(w.step(p), vehicles::PerceptError);
   }
