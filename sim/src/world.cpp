@@ -28,6 +28,10 @@ constexpr int kPrefetchStages = 3;
 // cost instructions: about 230 of a robot-step's 10,200 at 10 robots, by callgrind; at 100
 // robots, 621 ns per robot-step with them against 611 without (best of 5).
 constexpr std::size_t kPrefetchMinRobots = 256;
+// Sensing asks for the lines it will write this many robots ahead (see prefetchWrites): with 8
+// instead of 3, sensing at 10,000 robots took 559-569 against 576-593 ns, the fast runs of
+// alternating ones.
+constexpr std::size_t kPrefetchWritesAhead = 8;
 
 // Before robot i of [.., end) is worked on: stage k of the prefetch for robot
 // i + kPrefetchStages - k, for each stage k.
@@ -766,13 +770,7 @@ struct World::Impl {
     const RobotState& r = robots[i];
     const double x = r.pose.x_m, y = r.pose.y_m;
     if (stage == 0) {
-      // What sensing writes (its address is at hand), the rows of the grid cells gatherNear
-      // reads, and the light's bin.
-      for (std::size_t k = 0; k < groupCount(i); ++k) {
-        const GroupSlot& slot = groupsOf(i)[k];
-        prefetchForWrite(slot.raw, slot.count * sizeof(double));
-        prefetchForWrite(slot.value, slot.count * sizeof(double));
-      }
+      // The rows of the grid cells gatherNear reads, and the light's bin.
       const double reach = proximityReach_m() + max_radius_m;
       for (const Grid* g : {&box_grid, &robot_grid}) {
         const int xa = g->cx(x - reach), ya = g->cy(y - reach), yb = g->cy(y + reach);
@@ -799,6 +797,15 @@ struct World::Impl {
         const std::uint32_t count = std::min<std::uint32_t>(li.start[bin + 1] - li.start[bin], 12);
         if (count > 0) prefetchBytes(&li.entries[li.start[bin]], count * sizeof(LightIndex::Entry));
       }
+    }
+  }
+  // What sensing robot i writes, its readings: their addresses are in group_slots, read in
+  // order, so the hint needs no stages and is given kPrefetchWritesAhead robots ahead.
+  void prefetchWrites(std::size_t i) const {
+    for (std::size_t k = 0; k < groupCount(i); ++k) {
+      const GroupSlot& slot = groupsOf(i)[k];
+      prefetchForWrite(slot.raw, slot.count * sizeof(double));
+      prefetchForWrite(slot.value, slot.count * sizeof(double));
     }
   }
   void prefetchDecide(std::size_t i, int stage) const {
@@ -1364,8 +1371,10 @@ void World::sense() {
   const bool hints = s.robots.size() >= kPrefetchMinRobots;
   s.pool->run(s.robots.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      if (hints)
+      if (hints) {
         prefetchAhead(i, end, [&](std::size_t j, int stage) { s.prefetchSense(j, stage); });
+        if (i + kPrefetchWritesAhead < end) s.prefetchWrites(i + kPrefetchWritesAhead);
+      }
       s.senseRobot(i);
     }
   });
