@@ -532,8 +532,7 @@ struct World::Impl {
 
   // Robots [0, gridded) are in robot_grid. addRobot leaves the robots it adds since the last
   // rebuild out of it (rebuilding for each robot made adding N robots take time in N^2);
-  // sense() and collide() rebuild it, and the queries of a pose test the ones left out
-  // (pendingRobots()).
+  // sense() and collide() rebuild it, and queryRobots tests the ones left out as well.
   std::size_t gridded = 0;
 
   void rebuildRobotGrid() {
@@ -542,8 +541,15 @@ struct World::Impl {
     });
     gridded = robots.size();
   }
-  // The robots added since the grid was last rebuilt, as a range of ids.
-  std::pair<std::size_t, std::size_t> pendingRobots() const { return {gridded, robots.size()}; }
+  // Calls f(j) for every robot j in the grid cells overlapping [x0, x1] x [y0, y1] (robots
+  // may repeat), and for every robot added since the grid was last rebuilt: the query for
+  // code that may run between addRobot and the next rebuild (the phases, which rebuild first,
+  // query robot_grid directly).
+  template <class F>
+  void queryRobots(double x0, double y0, double x1, double y1, F f) const {
+    robot_grid.query(x0, y0, x1, y1, f);
+    for (std::size_t j = gridded; j < robots.size(); ++j) f(j);
+  }
 
   double castRay(double x, double y, double yaw, double max_m, double z, double elevation,
                  int ignore) const {
@@ -571,15 +577,14 @@ struct World::Impl {
     box_grid.query(x0, y0, x1, y1, [&](std::uint32_t k) {
       best = nearerHit(best, rayBox(x, y, dx, dy, frames[k]), z, rise, frames[k].top);
     });
-    const auto hit = [&](std::size_t j) {
-      if (static_cast<int>(j) == ignore) return;
-      const RobotState& r = robots[j];
-      const double t = rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
-      best = nearerHit(best, t, z, rise, r.model->height_m);
-    };
-    robot_grid.query(x0 - max_radius_m, y0 - max_radius_m, x1 + max_radius_m, y1 + max_radius_m,
-                     hit);
-    for (auto [j, end] = pendingRobots(); j < end; ++j) hit(j);
+    queryRobots(x0 - max_radius_m, y0 - max_radius_m, x1 + max_radius_m, y1 + max_radius_m,
+                [&](std::size_t j) {
+                  if (static_cast<int>(j) == ignore) return;
+                  const RobotState& r = robots[j];
+                  const double t =
+                      rayDisc(x, y, dx, dy, r.pose.x_m, r.pose.y_m, r.model->body_radius_m);
+                  best = nearerHit(best, t, z, rise, r.model->height_m);
+                });
     return best;
   }
 
@@ -1071,15 +1076,13 @@ struct World::Impl {
         worst = std::max(worst, length(px, py));
       }
     });
-    const auto against = [&](std::size_t j) {
+    const double reach = rad + max_radius_m;
+    queryRobots(p.x_m - reach, p.y_m - reach, p.x_m + reach, p.y_m + reach, [&](std::size_t j) {
       if (j == i) return;
       const RobotState& o = robots[j];
       const double d = length(o.pose.x_m - p.x_m, o.pose.y_m - p.y_m);
       worst = std::max(worst, rad + o.model->body_radius_m - d);
-    };
-    const double reach = rad + max_radius_m;
-    robot_grid.query(p.x_m - reach, p.y_m - reach, p.x_m + reach, p.y_m + reach, against);
-    for (auto [j, end] = pendingRobots(); j < end; ++j) against(j);
+    });
     return worst;
   }
 
