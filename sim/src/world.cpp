@@ -5,7 +5,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <functional>
+#include <memory>
 #include <mutex>
+#include <new>
 #include <numbers>
 #include <stdexcept>
 #include <thread>
@@ -343,6 +345,45 @@ void boxBounds(const Box& b, double& x0, double& y0, double& x1, double& y1) {
   y1 = b.y_m + ey;
 }
 
+// Storage lent to the robots' per-sensor values (PerSensor::lend): each robot's readings and
+// sensor poses in one run of doubles, the robots in order, each robot's starting on a cache
+// line, in blocks that never move (so that adding robots moves none of them).
+class SensorStore {
+ public:
+  // Room for n doubles after those taken before.
+  double* take(std::size_t n) {
+    if (blocks_.empty() || used_ + n > capacity_) {
+      capacity_ = std::max(kBlockDoubles, n);
+      blocks_.emplace_back(new (std::align_val_t(kCacheLineBytes)) double[capacity_]);
+      used_ = 0;
+    }
+    double* p = blocks_.back().get() + used_;
+    used_ += n;
+    return p;
+  }
+  // Starts the next robot's values on a cache line.
+  void alignNext() { used_ = std::min(capacity_, (used_ + kLine - 1) / kLine * kLine); }
+  struct Mark {
+    std::size_t blocks, used, capacity;
+  };
+  Mark mark() const { return {blocks_.size(), used_, capacity_}; }
+  // Forgets what was taken since the mark.
+  void release(Mark m) {
+    blocks_.resize(m.blocks);
+    used_ = m.used;
+    capacity_ = m.capacity;
+  }
+
+ private:
+  static constexpr std::size_t kLine = kCacheLineBytes / sizeof(double);  // doubles a line
+  static constexpr std::size_t kBlockDoubles = 1 << 13;                   // 64 KiB
+  struct AlignedDelete {
+    void operator()(double* p) const { ::operator delete[](p, std::align_val_t(kCacheLineBytes)); }
+  };
+  std::vector<std::unique_ptr<double[], AlignedDelete>> blocks_;
+  std::size_t used_ = 0, capacity_ = 0;  // in the last block
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -373,9 +414,9 @@ struct World::Impl {
   std::vector<const std::vector<GroupConstants>*> robot_constants;
   // Each robot's percept groups in model order, robot i's from group_begin[i], with the data
   // sensing writes and deciding reads: one array in robot order, so that a robot's sensing
-  // need not look its groups up in the percept (the map's nodes and each group's vectors are
-  // heap objects of their own; the vectors never change size after addRobot, so the pointers
-  // hold).
+  // need not look its groups up in the percept (the map's nodes are heap objects of their
+  // own). The readings live in `per_sensor`, whose blocks never move, and never change size
+  // after addRobot, so the pointers hold.
   struct GroupSlot {
     SensorGroup* group;
     double* raw;
@@ -383,6 +424,7 @@ struct World::Impl {
     std::size_t count;  // sensors (the size of raw and value)
   };
   std::vector<GroupSlot> group_slots;
+  SensorStore per_sensor;  // lent to every robot's percept groups (readings and poses)
   std::vector<std::size_t> group_begin = {0};  // size robots + 1
   const GroupSlot* groupsOf(std::size_t i) const { return group_slots.data() + group_begin[i]; }
   std::size_t groupCount(std::size_t i) const { return group_begin[i + 1] - group_begin[i]; }
@@ -823,7 +865,9 @@ struct World::Impl {
     } else if (stage == 2) {
       for (std::size_t k = 0; k < groupCount(i); ++k) {
         const SensorGroup* g = groupsOf(i)[k].group;
-        for (const auto* v : {&g->value, &g->y_m, &g->yaw_rad}) prefetchBytes(v->data(), 0);
+        for (const double* v : {g->value.data(), g->y_m.data(), g->yaw_rad.data()}) {
+          prefetchBytes(v, 0);
+        }
       }
       prefetchBytes(r.decision.contributions.data(), 0);
     }
@@ -1305,8 +1349,13 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     }
   }
   s.robot_constants.push_back(&consts);
+  const SensorStore::Mark per_sensor_before = s.per_sensor.mark();
+  s.per_sensor.alignNext();
   for (const auto& g : model->groups) {
     SensorGroup& out = s.robots.back().percept.groups[g.name];
+    for (PerSensor* v : {&out.value, &out.raw, &out.x_m, &out.y_m, &out.yaw_rad}) {
+      v->lend(s.per_sensor.take(v->size()));
+    }
     s.group_slots.push_back({&out, out.raw.data(), out.value.data(), out.size()});
   }
   s.group_begin.push_back(s.group_slots.size());
@@ -1342,6 +1391,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     s.robot_constants.pop_back();
     s.group_begin.pop_back();
     s.group_slots.resize(s.group_begin.back());
+    s.per_sensor.release(per_sensor_before);
     if (s.gridded > s.robots.size()) s.rebuildRobotGrid();
     throw std::invalid_argument("robot " + std::to_string(id) + " at (" + std::to_string(pose.x_m) +
                                 ", " + std::to_string(pose.y_m) +

@@ -6,6 +6,7 @@
 //   0.07 * cos(0.16) = 0.0691059 m horizontally and rises 0.16138 m per horizontal metre.
 //   IR table rows (slant m -> value): 0 4095, 0.005 2133.33, 0.01 1465.73, 0.015 601.46,
 //   0.02 383.84, 0.03 234.93, 0.04 158.03, 0.05 120, 0.06 104.09, 0.07 67.19.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
@@ -687,4 +688,77 @@ TEST_CASE("proximity readings agree with casting every ray through the whole wor
   CHECK(checked > 100000);
   CHECK(hits > 10000);  // the sample exercises both answers
   CHECK(checked - hits > 10000);
+}
+
+TEST_CASE("every robot's readings are where its percept reads them, after refused robots too",
+          "[sensors]") {
+  // The world lends each robot's per-sensor lists (readings and sensor poses) storage in one
+  // array (PerSensor::lend), taking it back when addRobot refuses a robot. The same e-pucks
+  // (with noise) sensed in a world where every third robot followed a refused one, and in one
+  // without the refused robots: the same readings, bit for bit, each list in storage of its
+  // own, and the poses of the model.
+  const auto model =
+      makeModel(loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"));
+  WorldDef def = worldDef(2.0, 2.0, {boxAt(1.0, 1.7, 0.2, 0.05)});
+  def.lights.push_back(lightAt(0.3, 0.3, 0.1, 0.02, {0, 0, 1}));
+  def.seed = 5;
+  const auto at = [](int k) {
+    return Pose{0.12 + 0.09 * (k % 20), 0.12 + 0.3 * (k / 20), 0.1 * k};
+  };
+  World plain(def), refusing(def);
+  int refused = 0;
+  for (int k = 0; k < 100; ++k) {
+    plain.addRobot(model, at(k), idleController());
+    refusing.addRobot(model, at(k), idleController());
+    if (k % 3 == 0) {
+      try {
+        refusing.addRobot(model, {at(k).x_m + 0.01, at(k).y_m, 0.0}, idleController());
+      } catch (const std::invalid_argument&) {
+        ++refused;
+      }
+    }
+  }
+  REQUIRE(refused == 34);
+  REQUIRE(plain.robotCount() == 100);
+  REQUIRE(refusing.robotCount() == 100);
+  const Percept before = refusing.robot(7).percept;  // a copy owns its values
+  std::vector<std::pair<const double*, const double*>> ranges;
+  int differing = 0, lent = 0, compared = 0;
+  for (int tick = 0; tick < 3; ++tick) {
+    plain.step();
+    refusing.step();
+    ranges.clear();
+    for (int i = 0; i < 100; ++i) {
+      for (const auto& [name, g] : refusing.robot(i).percept.groups) {
+        const SensorGroup& p = plain.robot(i).percept.group(name);
+        for (const PerSensor* r : {&g.value, &g.raw, &g.x_m, &g.y_m, &g.yaw_rad}) {
+          lent += r->lent();
+          ranges.emplace_back(r->begin(), r->end());
+        }
+        for (std::size_t n = 0; n < g.size(); ++n) {
+          ++compared;
+          differing += g.raw[n] != p.raw[n] || g.value[n] != p.value[n];
+        }
+      }
+    }
+  }
+  for (const SensorGroupModel& g : model->groups) {
+    const SensorGroup& got = refusing.robot(99).percept.group(g.name);
+    for (std::size_t n = 0; n < g.sensors.size(); ++n) {
+      CHECK(got.x_m[n] == g.sensors[n].x_m);
+      CHECK(got.y_m[n] == g.sensors[n].y_m);
+      CHECK(got.yaw_rad[n] == g.sensors[n].yaw_rad);
+    }
+  }
+  CHECK(compared == 3 * 100 * 16);
+  CHECK(differing == 0);
+  CHECK(lent == 3 * 100 * 2 * 5);
+  std::sort(ranges.begin(), ranges.end());
+  int overlapping = 0;
+  for (std::size_t k = 1; k < ranges.size(); ++k)
+    overlapping += ranges[k].first < ranges[k - 1].second;
+  CHECK(overlapping == 0);
+  // The copy kept the values of before the first step (the light reads dark, not 0).
+  for (double v : before.group("light").raw) CHECK(v == model->group("light")->raw_none);
+  CHECK(refusing.robot(7).percept.group("light").raw != before.group("light").raw);
 }
