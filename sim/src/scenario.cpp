@@ -415,16 +415,16 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
     const RobotSpec& spec = scenario.robots[i];
     const std::string where = (JsonPointer("/robots") / i).to_string();
     // The vehicle (a file or inline) may name its robot model; the scenario's takes precedence.
-    Json doc;
+    // (read in place, not copied for every robot)
+    const Json* vehicle = &spec.vehicle_json;
     std::string vehicle_file = spec.vehicle.empty() ? scenario.file : spec.vehicle;
     if (!spec.vehicle.empty()) {
       auto it = vehicles.find(spec.vehicle);
       if (it == vehicles.end())
         it = vehicles.emplace(spec.vehicle, loadJsonFile(spec.vehicle)).first;
-      doc = it->second;
-    } else {
-      doc = spec.vehicle_json;
+      vehicle = &it->second;
     }
+    const Json& doc = *vehicle;
     std::shared_ptr<const RobotModel> model;
     if (!spec.model_json.is_null()) {
       // Inline models are parsed once per distinct content.
