@@ -4,7 +4,8 @@
 // N = 10 ... 10000; the same with sensing only (no decide phase, a fixed command); and the
 // full step timed phase by phase (sense, decide, act: nanoseconds per robot-step). Each
 // iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds). Last, setting such a
-// world up (generation and building) for N = 1000 ... 100000, in robots per second.
+// world up (generation and building) for N = 1000 ... 100000, in robots per second; and the
+// cost per robot-step at 10,000 robots over that at 10, both timed side by side (scaling).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -114,6 +115,40 @@ void phases(benchmark::State& state) {
   state.counters["act_ns"] = perRobotStep(act);
 }
 
+// The second target as one figure: the cost per robot-step at 10,000 robots over that at 10,
+// both timed in each iteration, interleaved: ten times 5 fresh 10-robot worlds (ticks 20 to
+// 119 each), then 10 ticks of one fresh 10,000-robot world (ticks 20 to 119 in all), so that
+// the machine's speed, which drifts for minutes at a time on a shared host, is the same for
+// both halves of the ratio.
+void scaling(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  constexpr int kSmall = 10, kLarge = 10000, kChunks = 10, kSmallWorlds = 5;
+  const auto timed = [](World& world, int steps) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < steps; ++k) world.step();
+    return std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  };
+  double small_ns = 0.0, large_ns = 0.0;
+  for (auto _ : state) {
+    World large = makeWorld(kLarge, false);
+    for (int k = 0; k < kWarmUpSteps; ++k) large.step();
+    for (int chunk = 0; chunk < kChunks; ++chunk) {
+      for (int w = 0; w < kSmallWorlds; ++w) {
+        World small = makeWorld(kSmall, false);
+        for (int k = 0; k < kWarmUpSteps; ++k) small.step();
+        small_ns += timed(small, kTimedSteps);
+      }
+      large_ns += timed(large, kTimedSteps / kChunks);
+    }
+  }
+  const double iterations = static_cast<double>(state.iterations());
+  const double small = small_ns / (iterations * kChunks * kSmallWorlds * kTimedSteps * kSmall);
+  const double large = large_ns / (iterations * kTimedSteps * kLarge);
+  state.counters["ns_10"] = small;
+  state.counters["ns_10000"] = large;
+  state.counters["ratio"] = large / small;
+}
+
 // Setting a world up: the scenario with its generated placements, then the world built from it
 // (robot models, controllers, grids), in robots per second.
 void buildAll(benchmark::State& state) {
@@ -137,5 +172,6 @@ BENCHMARK(fullStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::k
 BENCHMARK(radioStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(phases)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(scaling)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(buildAll)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
