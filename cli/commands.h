@@ -6,11 +6,18 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vehicles/core/registry.h"
 
 namespace vehicles::cli {
+
+// Strict readers of numbers given on the command line: the whole text as a decimal number, or
+// nullopt. parseUnsigned takes digits only (no sign, so "-1" never wraps around, and no value
+// past 2^64 - 1 is saturated); parseFinite takes a finite decimal number (no "nan", no "inf").
+std::optional<std::uint64_t> parseUnsigned(std::string_view text);
+std::optional<double> parseFinite(std::string_view text);
 
 int validate(const Registry& registry, const std::vector<std::string>& files, std::ostream& out,
              std::ostream& err);

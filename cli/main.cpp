@@ -1,9 +1,45 @@
 // vehicles: the command-line front end.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <iostream>
+#include <limits>
 
 #include "commands.h"
 #include "vehicles/sim/builtins.h"
+
+namespace {
+
+// Checks of numeric options that name the option, the range and what was given, and accept
+// nothing else (CLI11's NonNegativeNumber and PositiveNumber let "nan" through and print their
+// range up to 1.8e308; its integer conversion wraps "-1" and saturates past 2^64 - 1).
+CLI::Validator integerIn(std::uint64_t min, std::uint64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) {
+        const auto value = vehicles::cli::parseUnsigned(text);
+        if (value && *value >= min && *value <= max) return std::string();
+        return fmt::format("expected an integer in [{}, {}], found \"{}\"", min, max, text);
+      },
+      fmt::format("[{}, {}]", min, max));
+}
+CLI::Validator numberIn(double min, double max) {
+  return CLI::Validator(
+      [min, max](std::string& text) {
+        const auto value = vehicles::cli::parseFinite(text);
+        if (value && *value >= min && *value <= max) return std::string();
+        return fmt::format("expected a number in [{}, {}], found \"{}\"", min, max, text);
+      },
+      fmt::format("[{}, {}]", min, max));
+}
+
+// The ranges of the scenario fields the options override (a world saved with them loads back).
+constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
+constexpr double kMaxDuration_s = 1e9;
+constexpr std::uint64_t kMaxThreads = 256;
+constexpr std::uint64_t kMaxJobs = 4096;
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"vehicles: behaviour-based control of Braitenberg-style robots"};
@@ -54,17 +90,18 @@ int main(int argc, char** argv) {
   run->add_option("SCENARIO", run_options.scenario, "scenario JSON")
       ->required()
       ->check(CLI::ExistingFile);
-  auto* seed_option = run->add_option("--seed", seed, "override the scenario's seed");
+  auto* seed_option = run->add_option("--seed", seed, "override the scenario's seed")
+                          ->check(integerIn(0, kMaxSeed));
   auto* duration_option = run->add_option("--duration", duration_s, "override the duration, s")
-                              ->check(CLI::NonNegativeNumber);
+                              ->check(numberIn(0, kMaxDuration_s));
   run->add_option("--trace", run_options.trace_file, "write the trace (JSON Lines) here");
   run->add_option("--trace-every", run_options.trace_every, "trace every k-th step (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(integerIn(1, std::numeric_limits<std::uint64_t>::max()));
   run->add_option("--events", run_options.events_file, "write the event log (JSON Lines) here");
   run->add_option("--save-world", run_options.save_world,
                   "write the world with every object explicit (JSON) here");
   run->add_option("--threads", run_options.threads, "threads for sensing and deciding")
-      ->check(CLI::PositiveNumber);
+      ->check(integerIn(1, kMaxThreads));
   run->callback([&] {
     if (*seed_option) run_options.seed = seed;
     if (*duration_option) run_options.duration_s = duration_s;
@@ -81,7 +118,7 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingFile);
     command->add_option("--out", c.out_dir, "output folder (default results/<experiment name>)");
     command->add_option("--jobs,-j", c.jobs, "worker threads (0: all cores; default 1)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(integerIn(0, kMaxJobs));
     command->add_flag("--resume", c.resume, "continue the sweep recorded in the output folder");
     command->add_flag("--quiet,-q", c.quiet, "no progress or timing lines");
   };
@@ -159,6 +196,12 @@ int main(int argc, char** argv) {
   plot->add_option("--levels", plot_options.levels, "level order: FACTOR=L1,L2,...");
   plot->callback([&] { code = vehicles::cli::plot(plot_options, std::cout, std::cerr); });
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints the message (or the help); a usage error exits 2, as the subcommands do,
+    // rather than with CLI11's own codes (105 for a failed check, 106 for a failed conversion).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   return code;
 }

@@ -65,15 +65,18 @@ int sweep(const Registry& registry, const SweepCommand& command, std::ostream& o
     o.progress = !command.quiet && ::isatty(STDERR_FILENO);
     o.command_line = command.command_line;
     if (!command.shard.empty()) {
-      std::size_t i = 0, n = 0;
-      char rest = 0;
-      if (std::sscanf(command.shard.c_str(), "%zu/%zu%c", &i, &n, &rest) != 2 || n == 0 || i >= n) {
+      // (strictly: sscanf's %zu would read "1/-1" as shard 1 of 2^64 - 1)
+      const std::string_view text = command.shard;
+      const std::size_t slash = text.find('/');
+      const auto i = slash == text.npos ? std::nullopt : parseUnsigned(text.substr(0, slash));
+      const auto n = slash == text.npos ? std::nullopt : parseUnsigned(text.substr(slash + 1));
+      if (!i || !n || *n == 0 || *i >= *n) {
         err << "vehicles sweep: --shard expects i/n with 0 <= i < n (e.g. 0/4), not \""
             << command.shard << "\"\n";
         return 2;
       }
-      o.shard_index = i;
-      o.shard_count = n;
+      o.shard_index = *i;
+      o.shard_count = *n;
     }
     const experiment::SweepOutcome s = experiment::runSweep(e, registry, o, err);
     if (!s.complete) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "json_read.h"
 #include "vehicles/core/random.h"
@@ -300,6 +301,19 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     }
     w.dt_s = detail::number(document, root, "dt_s", 0.032, 1e-6, 10.0);
     w.ambient_irradiance = detail::number(document, root, "ambient_irradiance", 0.0, 0.0, kInf);
+    // The overrides take the ranges of the fields they replace, so that a world saved with them
+    // loads back (and a NaN or a duration of 1e300 s never reaches the step count).
+    if (duration_s && !(*duration_s >= 0.0 && *duration_s <= 1e9)) {
+      throw std::invalid_argument(
+          std::string("the duration override must be a number of seconds in "
+                      "[0, 1e9], not ")
+              .append(std::to_string(*duration_s)));
+    }
+    if (seed && *seed > (std::uint64_t{1} << 53)) {
+      throw std::invalid_argument(std::string("the seed override must be an integer in [0, 2^53], "
+                                              "not ")
+                                      .append(std::to_string(*seed)));
+    }
     s.duration_s =
         duration_s ? *duration_s : detail::number(document, root, "duration_s", 60.0, 0.0, 1e9);
     w.seed = seed ? *seed

@@ -143,6 +143,46 @@ def check_decide_errors(opts):
         expect(r.returncode != 0 and "--percepts" in r.stderr + r.stdout, "no usage error")
 
 
+def check_run_options(opts):
+    """Out-of-range or malformed numbers given to run and sweep are usage errors (exit 2) that
+    name the option and what was given, and never start a run (a NaN or 1e300 s duration ran
+    forever; --seed -1 wrapped around to 2^64 - 1; --shard 1/-1 read as shard 1 of 2^64 - 1)."""
+    scenario = os.path.join(opts.source, "configs", "examples", "braitenberg_2b.json")
+    experiment = os.path.join(opts.source, "configs", "mobbing", "experiment.json")
+    bad_run = [("--duration", "nan"), ("--duration", "inf"), ("--duration", "1e300"),
+               ("--duration", "-1"), ("--duration", "0x10"), ("--seed", "-1"),
+               ("--seed", "99999999999999999999"), ("--seed", "9007199254740993"),
+               ("--seed", "+3"), ("--seed", "1.5"), ("--threads", "0"), ("--threads", "257"),
+               ("--trace-every", "0"), ("--trace-every", "99999999999999999999")]
+    for option, value in bad_run:
+        r = run([opts.vehicles, "run", scenario, option, value], timeout=60)
+        expect(r.returncode == 2, "run %s %s: exit %d" % (option, value, r.returncode))
+        expect(option in r.stderr and '"%s"' % value in r.stderr and "expected" in r.stderr,
+               "run %s %s: %s" % (option, value, r.stderr))
+        expect("steps" not in r.stdout, "run %s %s ran: %s" % (option, value, r.stdout))
+    with tempfile.TemporaryDirectory() as d:
+        for value in ["1/-1", "1/99999999999999999999", "-1/2", " 1/2", "1/2/3", "2/2"]:
+            r = run([opts.vehicles, "sweep", experiment, "--out", os.path.join(d, "x"),
+                     "--shard", value, "--quiet"], timeout=60)
+            expect(r.returncode == 2 and '--shard expects i/n' in r.stderr
+                   and '"%s"' % value in r.stderr, "--shard %r: %d %s" % (value, r.returncode,
+                                                                        r.stderr))
+        for value in ["-1", "4097", "1.5"]:
+            r = run([opts.vehicles, "sweep", experiment, "--out", os.path.join(d, "x"),
+                     "--jobs", value, "--quiet"], timeout=60)
+            expect(r.returncode == 2 and "--jobs" in r.stderr, "--jobs %s: %s" % (value, r.stderr))
+        expect(not os.path.exists(os.path.join(d, "x")), "a rejected sweep wrote its folder")
+        # The largest seed a scenario file may hold is accepted, and the saved world loads back.
+        saved = os.path.join(d, "world.json")
+        r = run([opts.vehicles, "run", scenario, "--seed", "9007199254740992", "--duration",
+                 "0.5", "--save-world", saved])
+        expect(r.returncode == 0 and "(seed 9007199254740992)" in r.stdout, r.stdout + r.stderr)
+        again = run([opts.vehicles, "run", saved, "--duration", "0.5"])
+        expect(again.returncode == 0, "the saved world does not load: " + again.stderr)
+        expect(again.stdout.splitlines()[2:] == r.stdout.splitlines()[2:],
+               "the saved world ran differently:\n%s\n%s" % (r.stdout, again.stdout))
+
+
 def check_schema_valid(opts):
     validator(opts)
 

@@ -2,8 +2,10 @@
 // trip, errors with JSON pointers, the shipped examples and validateFile on every config.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 #include "sim_support.h"
@@ -288,10 +290,17 @@ TEST_CASE("scenario: the braitenberg_2b example builds one robot and one light",
   CHECK(world.def().lights.size() == 1);
   CHECK(world.robot(0).pose == Pose{0.25, 0.35, 0.5});
   CHECK(world.robot(0).model->name == "e-puck");
-  // Overrides of seed and duration.
+  // Overrides of seed and duration, within the ranges of the fields they replace.
   const Scenario o = loadScenario(path, 99, 2.0);
   CHECK(o.world.seed == 99);
   CHECK(o.duration_s == 2.0);
+  const std::uint64_t max_seed = std::uint64_t{1} << 53;
+  CHECK(loadScenario(path, max_seed, 0.0).world.seed == max_seed);
+  CHECK(loadScenario(path, 1, 1e9).duration_s == 1e9);
+  CHECK_THROWS_AS(loadScenario(path, max_seed + 1), std::invalid_argument);
+  CHECK_THROWS_AS(loadScenario(path, {}, std::nan("")), std::invalid_argument);
+  CHECK_THROWS_AS(loadScenario(path, {}, 1e300), std::invalid_argument);
+  CHECK_THROWS_AS(loadScenario(path, {}, -1e-9), std::invalid_argument);
   // It runs.
   world.step();
   CHECK(world.tick() == 1);

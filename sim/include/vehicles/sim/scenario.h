@@ -53,7 +53,9 @@ struct Scenario {
 
 // Parses a scenario; seed and duration_s may be overridden. The generator uses "world_seed"
 // when the file has one, else the (possibly overridden) seed.
-// Throws ConfigError naming file and pointer, also for unplaceable generated objects.
+// Throws ConfigError naming file and pointer, also for unplaceable generated objects, and
+// std::invalid_argument for an override outside its field's range (seed in [0, 2^53],
+// duration_s in [0, 1e9] s).
 Scenario scenarioFromJson(const Json& document, const std::string& file,
                           std::optional<std::uint64_t> seed = {},
                           std::optional<double> duration_s = {});
