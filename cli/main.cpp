@@ -14,23 +14,23 @@ namespace {
 // Checks of numeric options that name the option, the range and what was given, and accept
 // nothing else (CLI11's NonNegativeNumber and PositiveNumber let "nan" through and print their
 // range up to 1.8e308; its integer conversion wraps "-1" and saturates past 2^64 - 1).
-CLI::Validator integerIn(std::uint64_t min, std::uint64_t max) {
+// A check that the option's text, read by parse (a strict reader: nullopt unless the whole text
+// is a number), lies in [min, max]; what names the kind of number in the message.
+template <class T, class Parse>
+CLI::Validator within(T min, T max, Parse parse, const char* what) {
   return CLI::Validator(
-      [min, max](std::string& text) {
-        const auto value = vehicles::cli::parseUnsigned(text);
+      [=](std::string& text) {
+        const auto value = parse(text);
         if (value && *value >= min && *value <= max) return std::string();
-        return fmt::format("expected an integer in [{}, {}], found \"{}\"", min, max, text);
+        return fmt::format("expected {} in [{}, {}], found \"{}\"", what, min, max, text);
       },
       fmt::format("[{}, {}]", min, max));
 }
+CLI::Validator integerIn(std::uint64_t min, std::uint64_t max) {
+  return within(min, max, vehicles::cli::parseUnsigned, "an integer");
+}
 CLI::Validator numberIn(double min, double max) {
-  return CLI::Validator(
-      [min, max](std::string& text) {
-        const auto value = vehicles::cli::parseFinite(text);
-        if (value && *value >= min && *value <= max) return std::string();
-        return fmt::format("expected a number in [{}, {}], found \"{}\"", min, max, text);
-      },
-      fmt::format("[{}, {}]", min, max));
+  return within(min, max, vehicles::cli::parseFinite, "a number");
 }
 
 // The ranges of the scenario fields the options override (a world saved with them loads back).
