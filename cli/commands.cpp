@@ -78,7 +78,9 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
   int code = 0;
   for (const auto& file : files) {
     try {
-      out << file << ": ok (" << experiment::validateAnyFile(file, registry) << ")\n";
+      // (the kind first: written in one chain, "FILE: ok (" reached out before a throw)
+      const std::string kind = experiment::validateAnyFile(file, registry);
+      out << file << ": ok (" << kind << ")\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";
       code = 1;

@@ -74,6 +74,8 @@ def check_validate_errors(opts):
         r = run([opts.vehicles, "validate", good, typo, syntax])
         expect(r.returncode == 1, "validate of bad files exited %d" % r.returncode)
         expect(good + ": ok" in r.stdout, "the good file was not reported ok")
+        expect(typo not in r.stdout and syntax not in r.stdout,
+               "a bad file is named on stdout:\n" + r.stdout)
         expect(typo + ": at /controller/behaviors/flee/gian: expected one of the keys" in r.stderr
                and 'did you mean "gain"' in r.stderr, "typo message:\n" + r.stderr)
         expect(syntax + ": at the document root: expected valid JSON, found a syntax error at "
