@@ -1304,9 +1304,9 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     if (!model->group(name)) {
       std::vector<std::string> have;
       for (const auto& g : model->groups) have.push_back(g.name);
-      throw std::invalid_argument("the controller reads sensor group \"" + name +
-                                  "\", which robot model \"" + model->name +
-                                  "\" lacks (it has: " + joinNames(have) + ")");
+      throw std::invalid_argument(
+          "the controller reads sensor group \"" + name + "\", which robot model \"" + model->name +
+          "\" lacks (it has: " + (have.empty() ? std::string("none") : joinNames(have)) + ")");
     }
   }
   RobotState r{model, std::move(controller), pose, {}, {}, {}, {}, false};

@@ -182,7 +182,7 @@ TEST_CASE("addRobot refuses overlapping poses and missing sensor groups", "[coll
   auto fear = Controller::fromJson(
       Json::parse(R"({"behaviors": {"f": {"type": "fear"}}, "arbiter": "f"})"), registry);
   CHECK_THROWS_WITH(w.addRobot(bareModel(), {0.2, 0.2, 0.0}, std::move(fear)),
-                    Catch::Contains("sensor group \"light\""));
+                    Catch::Contains("sensor group \"light\"") && Catch::Contains("(it has: none)"));
   CHECK(w.robotCount() == 1);
 }
 
