@@ -162,7 +162,9 @@ inline double rayDisc(double ox, double oy, double dx, double dy, double cx, dou
 }
 
 // best, or t when a ray rising by `rise` per metre from height z hits at t, nearer than best and
-// at or below the obstacle's top (a select, see branchless.h).
+// at or below the obstacle's top (a select, see branchless.h). The && here and the || in
+// rayDisc are branches on purpose: with & and | instead, sensing took 3.9% longer at 10 robots
+// (paired runs; this processor predicts them).
 inline double nearerHit(double best, double t, double z, double rise, double top) {
   return branchless::select(t < best && z + t * rise <= top, t, best);
 }
