@@ -145,6 +145,34 @@ void checkJournal(const Journal& j, const Experiment& e, const std::string& path
   }
 }
 
+// A folder without a journal that already holds files a sweep writes (runs.csv, ..., figures):
+// they are not of a sweep this program can resume or merge, so writing there would replace
+// them.
+void refuseForeignOutputs(const std::string& out_dir) {
+  static const char* const kOutputs[] = {"runs.csv",     "runs.jsonl",    "events.jsonl",
+                                         "timing.csv",   "summary.txt",   "summary.json",
+                                         "analysis.txt", "analysis.json", "compare.txt",
+                                         "compare.json", "compare.svg",   "manifest.json"};
+  std::string found;
+  std::error_code error;
+  for (const char* name : kOutputs) {
+    if (fs::exists(fs::path(out_dir) / name, error))
+      found.append(found.empty() ? "" : ", ").append(name);
+  }
+  if (fs::is_directory(out_dir, error)) {
+    for (const auto& item : fs::directory_iterator(out_dir, error)) {
+      if (item.path().extension() == ".svg" && item.path().filename() != "compare.svg") {
+        found.append(found.empty() ? "" : ", ").append(item.path().filename().string());
+      }
+    }
+  }
+  if (!found.empty()) {
+    throw std::runtime_error(out_dir + " holds " + found + " but no sweep journal (" + kJournal +
+                             "); writing there would replace them: use another --out folder "
+                             "or remove them");
+  }
+}
+
 // Appends lines to the journal: write() per line (survives the process being killed),
 // fdatasync at most once a second and on close (survives a crash of the machine up to then).
 class JournalWriter {
@@ -263,6 +291,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   const std::string journal_path = (fs::path(o.out_dir) / kJournal).string();
 
   std::map<std::size_t, Entry> entries;
+  if (!fs::exists(journal_path)) refuseForeignOutputs(o.out_dir);
   if (fs::exists(journal_path)) {
     if (!o.resume) {
       throw std::runtime_error(o.out_dir + " already holds a sweep (" + journal_path +
@@ -410,6 +439,31 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
     throw std::runtime_error("the shards lack " + std::to_string(missing.size()) + " of " +
                              std::to_string(e.runCount()) + " runs (" + list +
                              "); run the missing shards (or --resume them) first");
+  }
+  // The output folder: not a shard (its journal would be replaced by the merged one), and
+  // whatever it holds must be of this experiment and agree with the merged runs, so that
+  // writing the merged outputs over it loses nothing.
+  std::error_code error;
+  for (const std::string& dir : shard_dirs) {
+    if (fs::exists(out_dir, error) && fs::equivalent(out_dir, dir, error)) {
+      throw std::runtime_error("the output folder " + out_dir + " is one of the shards (" + dir +
+                               "); merge into another folder");
+    }
+  }
+  const std::string out_journal = (fs::path(out_dir) / kJournal).string();
+  if (fs::exists(out_journal)) {
+    const Journal j = readJournal(out_journal);
+    checkJournal(j, e, out_journal);
+    for (const auto& [id, entry] : j.entries) {
+      const Entry& merged = entries.at(id);
+      if (merged.values != entry.values || merged.events != entry.events) {
+        throw std::runtime_error(out_journal + ": run " + std::to_string(id) +
+                                 " differs from the same run in the shards; use another --out "
+                                 "folder or remove that one");
+      }
+    }
+  } else {
+    refuseForeignOutputs(out_dir);
   }
   fs::create_directories(out_dir);
   // The merged journal, so that the folder is a complete sweep (resume finds nothing to do).

@@ -330,6 +330,47 @@ TEST_CASE("sweep: shards merged give what one machine writes", "[sweep]") {
                     Contains("lack 3 of 8 runs"));
   mergeShards(e, {dir / "shard0", dir / "shard1", dir / "shard2"}, dir / "merged", "");
   checkSameOutputs(dir / "whole", dir / "merged");
+  const std::vector<std::string> shards = {dir / "shard0", dir / "shard1", dir / "shard2"};
+  SECTION("merging again, or over the same sweep run on one machine, loses nothing") {
+    mergeShards(e, shards, dir / "merged", "");
+    checkSameOutputs(dir / "whole", dir / "merged");
+    mergeShards(e, shards, dir / "whole", "");
+    checkSameOutputs(dir / "merged", dir / "whole");
+  }
+  SECTION("the output folder may not be a shard: the merged journal would replace its own") {
+    const std::string journal = read(dir / "shard1/journal.jsonl");
+    CHECK_THROWS_WITH(mergeShards(e, shards, dir / "shard1", ""), Contains("is one of the shards"));
+    CHECK_THROWS_WITH(mergeShards(e, shards, dir / "shard1/.", ""),
+                      Contains("is one of the shards"));
+    CHECK(read(dir / "shard1/journal.jsonl") == journal);
+  }
+  SECTION("an output folder with runs that differ from the shards' is refused") {
+    // whole's journal with one value of run 0 changed: the same experiment, other results.
+    std::istringstream lines(read(dir / "whole/journal.jsonl"));
+    std::string journal;
+    for (std::string line; std::getline(lines, line);) {
+      Json j = Json::parse(line);
+      if (j.contains("run") && j["run"] == 0)
+        j["values"].back() = j["values"].back().get<int>() + 1;
+      journal.append(j.dump()).append("\n");
+    }
+    fs::create_directories(dir / "edited");
+    std::ofstream(dir / "edited/journal.jsonl", std::ios::binary) << journal;
+    CHECK_THROWS_WITH(mergeShards(e, shards, dir / "edited", ""),
+                      Contains("run 0 differs from the same run in the shards"));
+    CHECK(read(dir / "edited/journal.jsonl") == journal);
+  }
+  SECTION("a folder holding outputs but no journal is refused by merge and by sweep") {
+    fs::create_directories(dir / "foreign");
+    std::ofstream(dir / "foreign/runs.csv") << "precious\n";
+    std::ofstream(dir / "foreign/range.svg") << "<svg/>\n";
+    CHECK_THROWS_WITH(mergeShards(e, shards, dir / "foreign", ""),
+                      Contains("holds runs.csv, range.svg but no sweep journal"));
+    CHECK_THROWS_WITH(sweep(e, dir / "foreign", 1), Contains("holds runs.csv, range.svg"));
+    CHECK_THROWS_WITH(sweep(e, dir / "foreign", 1, true), Contains("holds runs.csv, range.svg"));
+    CHECK(read(dir / "foreign/runs.csv") == "precious\n");
+    CHECK_FALSE(fs::exists(dir / "foreign/journal.jsonl"));
+  }
 }
 
 TEST_CASE("sweep: bad factors are errors before any run, naming the pointer", "[sweep]") {

@@ -55,13 +55,16 @@ struct SweepOutcome {
 };
 
 // Runs (the missing runs of) an experiment into options.out_dir. Throws std::runtime_error for
-// an output folder that holds another sweep (without resume, or with another config hash), and
+// an output folder that holds another sweep (without resume, or with another config hash) or a
+// sweep's output files without its journal, and
 // rethrows the first error of a run after the runs in flight have been recorded.
 SweepOutcome runSweep(const Experiment& experiment, const Registry& registry,
                       const SweepOptions& options, std::ostream& progress);
 
 // Joins the journals of shard folders into out_dir (which gets the full outputs). Every shard
-// must belong to this experiment (same hash); the union must cover every run.
+// must belong to this experiment (same hash); the union must cover every run. out_dir may not
+// be a shard, may not hold output files without a journal, and may hold a journal only of this
+// experiment whose runs agree with the shards' (std::runtime_error otherwise).
 SweepOutcome mergeShards(const Experiment& experiment, const std::vector<std::string>& shard_dirs,
                          const std::string& out_dir, const std::string& command_line);
 
