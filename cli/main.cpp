@@ -11,11 +11,11 @@
 
 namespace {
 
-// Checks of numeric options that name the option, the range and what was given, and accept
-// nothing else (CLI11's NonNegativeNumber and PositiveNumber let "nan" through and print their
-// range up to 1.8e308; its integer conversion wraps "-1" and saturates past 2^64 - 1).
-// A check that the option's text, read by parse (a strict reader: nullopt unless the whole text
-// is a number), lies in [min, max]; what names the kind of number in the message.
+// A check of a numeric option: its text, read by parse (a strict reader: nullopt unless the
+// whole text is a number), must lie in [min, max]; the message names the option, the kind of
+// number (what), the range and the text. (CLI11's NonNegativeNumber and PositiveNumber let
+// "nan" through and print their range up to 1.8e308; its integer conversion wraps "-1" around
+// and saturates past 2^64 - 1.)
 template <class T, class Parse>
 CLI::Validator within(T min, T max, Parse parse, const char* what) {
   return CLI::Validator(

@@ -291,8 +291,9 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   const std::string journal_path = (fs::path(o.out_dir) / kJournal).string();
 
   std::map<std::size_t, Entry> entries;
-  if (!fs::exists(journal_path)) refuseForeignOutputs(o.out_dir);
-  if (fs::exists(journal_path)) {
+  const bool journaled = fs::exists(journal_path);
+  if (!journaled) refuseForeignOutputs(o.out_dir);
+  if (journaled) {
     if (!o.resume) {
       throw std::runtime_error(o.out_dir + " already holds a sweep (" + journal_path +
                                "); use --resume to continue it, or another --out folder");

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include "json_read.h"
@@ -304,10 +305,11 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     // The overrides take the ranges of the fields they replace, so that a world saved with them
     // loads back (and a NaN or a duration of 1e300 s never reaches the step count).
     if (duration_s && !(*duration_s >= 0.0 && *duration_s <= 1e9)) {
+      std::ostringstream found;  // (1e+300, nan: not std::to_string's 301 digits)
+      found << *duration_s;
       throw std::invalid_argument(
-          std::string("the duration override must be a number of seconds in "
-                      "[0, 1e9], not ")
-              .append(std::to_string(*duration_s)));
+          std::string("the duration override must be a number of seconds in [0, 1e9], not ")
+              .append(found.str()));
     }
     if (seed && *seed > (std::uint64_t{1} << 53)) {
       throw std::invalid_argument(std::string("the seed override must be an integer in [0, 2^53], "
