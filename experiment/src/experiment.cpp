@@ -278,7 +278,8 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       e.metric_measures.push_back(std::move(specs));
     }
 
-    // Factors.
+    // Factors, and where each one's levels write.
+    std::vector<std::vector<std::pair<std::string, JsonPointer>>> factor_writes;
     if (document.contains("factors")) {
       const Json& fs_json = document["factors"];
       if (!fs_json.is_array())
@@ -304,6 +305,8 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
                             vehicles::describe(f["name"]));
         }
         std::optional<JsonPointer> pointer;
+        // Where this factor's levels write (the pointer, and where in the file it was given).
+        std::vector<std::pair<std::string, JsonPointer>> writes;
         auto checkPointer = [&](const std::string& text, const JsonPointer& where) {
           JsonPointer p;
           try {
@@ -327,6 +330,23 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
                               "seed, world_seed, threads and the duration)",
                               "\"" + text + "\"");
           }
+          // Two factors writing the same value (or one inside the other's) would overwrite each
+          // other's levels, and the runs table would name levels that were not run.
+          const std::string written = p.to_string();
+          for (std::size_t other = 0; other < factor_writes.size(); ++other) {
+            for (const auto& [theirs, their_where] : factor_writes[other]) {
+              const bool overlap = theirs == written || written.rfind(theirs + "/", 0) == 0 ||
+                                   theirs.rfind(written + "/", 0) == 0;
+              if (overlap) {
+                throw ConfigError("", where.to_string(),
+                                  "a pointer that no other factor writes, or writes inside",
+                                  "\"" + text + "\", which factor \"" + e.factors[other].name +
+                                      "\" writes too (\"" + theirs + "\" at " +
+                                      their_where.to_string() + ")");
+              }
+            }
+          }
+          writes.emplace_back(written, where);
           return p;
         };
         if (f.contains("pointer")) {
@@ -379,6 +399,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
           factor.levels.push_back(std::move(level));
         }
         e.factors.push_back(std::move(factor));
+        factor_writes.push_back(std::move(writes));
       }
     }
 

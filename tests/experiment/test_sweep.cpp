@@ -405,6 +405,25 @@ TEST_CASE("sweep: bad factors are errors before any run, naming the pointer", "[
   doc = smallExperiment();
   doc["summary"]["numeric"] = {"outcome"};
   CHECK(experimentError(doc).pointer() == "/summary/numeric/0");
+
+  // Two factors writing one value (or one inside the other's) would overwrite each other's
+  // levels: the runs table would name levels that were not run.
+  doc = smallExperiment();
+  doc["factors"][1]["pointer"] = "/robot/radio/range_m";
+  e = experimentError(doc);
+  CHECK(e.pointer() == "/factors/1/pointer");
+  CHECK_THAT(e.found(), Contains("factor \"range\" writes too") && Contains("/factors/0/pointer"));
+  doc = smallExperiment();
+  doc["factors"][1] = Json::parse(R"({"name": "radio", "levels": [
+      {"label": "a", "set": {"/generate/robots": 3}},
+      {"label": "b", "set": {"/robot/radio": {"range_m": 0.2}}}]})");
+  CHECK(experimentError(doc).pointer() == "/factors/1/levels/1/set");
+  // Neighbouring pointers are not inside each other; one factor may write a pointer twice.
+  doc = smallExperiment();
+  doc["factors"][1] = Json::parse(R"({"name": "radio", "levels": [
+      {"label": "a", "set": {"/robot/radio/channel": 2, "/generate/robots": 3}},
+      {"label": "b", "set": {"/robot/radio/channel": 1, "/generate/robots": 10}}]})");
+  CHECK_NOTHROW(load(doc, kSource + "/configs/mobbing/ok.json"));
 }
 
 TEST_CASE("sweep: with an infinite call range every robot that hears a call mobs", "[sweep]") {
