@@ -347,7 +347,11 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     }
     if (document.contains("boxes")) {
       for (std::size_t i = 0; i < document["boxes"].size(); ++i) {
-        w.boxes.push_back(readBox(document["boxes"][i], JsonPointer("/boxes") / i, Box{}, true));
+        const JsonPointer at = JsonPointer("/boxes") / i;
+        w.boxes.push_back(readBox(document["boxes"][i], at, Box{}, true));
+        // A box centred outside the arena touches nothing: most likely a slip of units.
+        detail::requiredNumber(document["boxes"][i], at, "x_m", 0.0, w.width_m);
+        detail::requiredNumber(document["boxes"][i], at, "y_m", 0.0, w.height_m);
       }
     }
     if (document.contains("lights")) {

@@ -245,6 +245,13 @@ TEST_CASE("scenario errors carry JSON pointers", "[scenario]") {
             "attenuation": [0, 0, 0]}]})");
     CHECK(e.pointer() == "/lights/1/attenuation");
   }
+  SECTION("a box centred outside the arena (a slip of units: it would touch nothing)") {
+    const ConfigError e = scenarioError(
+        R"({"arena": {"width_m": 2, "height_m": 1}, "boxes": [{"x_m": 2, "y_m": 0.5},
+            {"x_m": 0.5, "y_m": 50}]})");
+    CHECK(e.pointer() == "/boxes/1/y_m");
+    CHECK_THAT(e.expected(), Contains("[0, 1]"));
+  }
   SECTION("a box without a position") {
     const ConfigError e = scenarioError(R"({"arena": {}, "boxes": [{"x_m": 0.5}]})");
     CHECK(e.pointer() == "/boxes/0/y_m");
