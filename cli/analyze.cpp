@@ -1,11 +1,11 @@
 // `vehicles analyze` (repeated-measures ANOVA tables of a runs table) and `vehicles plot` (its
 // SVG figures).
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
 
 #include "commands.h"
+#include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/plot.h"
@@ -51,14 +51,9 @@ ex::LevelOrder parseLevels(const std::vector<std::string>& entries) {
 // The analyses of a JSON file: an experiment file (its "analysis" entry), an array of analyses
 // or one analysis.
 std::vector<ex::AnovaSpec> readAnalyses(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot be read");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(file + ": not valid JSON: " + e.what());
-  }
+  // (as every configuration is read: line and column of a syntax error, duplicate keys and
+  // runaway nesting refused)
+  const nlohmann::json doc = loadJsonFile(file);
   if (doc.is_object() && doc.contains("analysis")) {
     return ex::anovaSpecsFromJson(doc.at("analysis"), file, "/analysis");
   }

@@ -151,7 +151,13 @@ class Builder : public BuildContext {
   std::vector<NodeId> building_;
 };
 
-// Keeps a JSON pointer of the parser's position, to name duplicate keys.
+// Objects and arrays nested deeper than this are refused: copying and walking such a document
+// recurses once per level, and a file nested some thousands deep (no configuration is) would
+// overflow the stack rather than be reported.
+constexpr std::size_t kMaxJsonDepth = 256;
+
+// Keeps a JSON pointer of the parser's position, to name duplicate keys (and to refuse nesting
+// deeper than kMaxJsonDepth).
 class DuplicateKeyCheck {
  public:
   explicit DuplicateKeyCheck(std::string file) : file_(std::move(file)) {}
@@ -162,6 +168,12 @@ class DuplicateKeyCheck {
       case Event::object_start:
       case Event::array_start:
         if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+        if (frames_.size() == kMaxJsonDepth) {
+          throw ConfigError(
+              file_, pointer().to_string(),
+              "objects and arrays nested at most " + std::to_string(kMaxJsonDepth) + " levels deep",
+              "a deeper " + std::string(event == Event::array_start ? "array" : "object"));
+        }
         frames_.push_back({event == Event::array_start, 0, {}, {}});
         break;
       case Event::object_end:

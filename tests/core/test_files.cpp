@@ -79,6 +79,36 @@ TEST_CASE("duplicate keys are an error, with their pointer", "[files]") {
   CHECK_NOTHROW(loadJsonFile(siblings));
 }
 
+TEST_CASE("nesting deeper than 256 levels is an error, not a stack overflow", "[files]") {
+  // A controller of inline subsumption nodes, each two levels (object and layers array).
+  auto nested = [](int nodes) {
+    std::string text = R"({"behaviors": {"c": {"type": "cruise"}}, "arbiter": )";
+    for (int i = 0; i < nodes; ++i) text += R"({"type": "subsumption", "layers": [)";
+    text += R"("c")";
+    for (int i = 0; i < nodes; ++i) text += "]}";
+    return text + "}";
+  };
+  const Registry registry = builtinRegistry();
+  // 1 + 2 * 127 = 255 levels: read, built and run.
+  const std::string deepest = writeTemp("nested_127.json", nested(127));
+  Controller c = controllerFromDocument(loadJsonFile(deepest), registry, deepest);
+  CHECK(c.nodeNames().size() == 128);
+  CHECK(c.step(Percept{}).command.left == 0.5);
+  // 257 levels: the 257th (the last node's layers) is refused where it starts.
+  const ConfigError e = loadError(writeTemp("nested_128.json", nested(128)));
+  CHECK_THAT(e.expected(), Contains("nested at most 256 levels deep"));
+  std::string at = "/arbiter";
+  for (int i = 0; i < 127; ++i) at += "/layers/0";
+  CHECK(e.pointer() == at + "/layers");
+  // Some thousands of levels (which crashed, copying the document): the same error.
+  CHECK_THAT(loadError(writeTemp("nested_5000.json", nested(5000))).expected(),
+             Contains("at most 256"));
+  CHECK_THAT(
+      loadError(writeTemp("arrays.json", std::string(100000, '[') + std::string(100000, ']')))
+          .pointer(),
+      Contains("/0/0/0"));
+}
+
 TEST_CASE("percept scripts hold values, repeat ticks and deliver each inbox once", "[files]") {
   const Json script = Json::parse(R"({
     "dt_s": 0.5, "robot_id": 3, "seed": 9,
