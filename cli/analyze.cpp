@@ -64,6 +64,9 @@ std::vector<ex::AnovaSpec> readAnalyses(const std::string& file) {
 
 int analyze(const AnalyzeOptions& options, std::ostream& out, std::ostream& err) {
   try {
+    const std::string conflict = sameFileConflict(
+        {{"--json", options.json_file}}, {{"RUNS", options.runs}, {"--spec", options.spec_file}});
+    if (!conflict.empty()) throw UsageError(conflict);
     std::vector<ex::AnovaSpec> specs;
     if (!options.spec_file.empty()) {
       if (!options.dv.empty() || !options.within.empty() || !options.subject.empty() ||

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <ostream>
+#include <set>
 
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
@@ -37,6 +38,40 @@ std::optional<double> parseFinite(std::string_view text) {
   const auto [stop, error] = std::from_chars(text.data(), end, value);
   if (error != std::errc() || stop != end || !std::isfinite(value)) return std::nullopt;
   return value;
+}
+
+namespace {
+
+// Whether a and b name one file: the same existing file, or (for files not written yet) the
+// same path once made absolute and normal.
+bool sameFile(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::exists(a, error) && fs::exists(b, error)) return fs::equivalent(a, b, error);
+  return fs::weakly_canonical(fs::absolute(a), error) ==
+         fs::weakly_canonical(fs::absolute(b), error);
+}
+
+}  // namespace
+
+std::string sameFileConflict(const std::vector<NamedPath>& outputs,
+                             const std::vector<NamedPath>& inputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].path.empty()) continue;
+    for (const NamedPath& in : inputs) {
+      if (!in.path.empty() && sameFile(outputs[i].path, in.path)) {
+        return fmt::format("{} {} is the {} file: writing it would replace it", outputs[i].name,
+                           outputs[i].path, in.name);
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!outputs[j].path.empty() && sameFile(outputs[i].path, outputs[j].path)) {
+        return fmt::format("{} and {} name one file ({}): give each its own", outputs[j].name,
+                           outputs[i].name, outputs[i].path);
+      }
+    }
+  }
+  return {};
 }
 
 namespace {
@@ -221,6 +256,21 @@ class AtomicFile {
 int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err) {
   try {
     sim::Scenario scenario = sim::loadScenario(options.scenario, options.seed, options.duration_s);
+    // No output may replace the scenario, a file it reads, or another output.
+    std::vector<NamedPath> inputs = {{"SCENARIO", options.scenario}};
+    std::set<std::string> read;  // (robots mostly share their files)
+    for (const sim::RobotSpec& robot : scenario.robots) {
+      if (read.insert(robot.model).second) inputs.push_back({"robot model", robot.model});
+      if (read.insert(robot.vehicle).second) inputs.push_back({"vehicle", robot.vehicle});
+    }
+    const std::string conflict = sameFileConflict({{"--trace", options.trace_file},
+                                                   {"--events", options.events_file},
+                                                   {"--save-world", options.save_world}},
+                                                  inputs);
+    if (!conflict.empty()) {
+      err << "vehicles run: " << conflict << "\n";
+      return 2;
+    }
     if (options.threads > 0) scenario.world.threads = options.threads;
     sim::World world = sim::buildWorld(scenario, registry);
     if (!options.save_world.empty()) {

@@ -19,6 +19,16 @@ namespace vehicles::cli {
 std::optional<std::uint64_t> parseUnsigned(std::string_view text);
 std::optional<double> parseFinite(std::string_view text);
 
+// A file given on the command line, named by its option ("--trace") or argument ("SCENARIO").
+struct NamedPath {
+  std::string name;
+  std::string path;  // "" when not given
+};
+// The text of a usage error when an output would replace an input or another output (the same
+// file, also through another spelling or a link); "" when every given path is distinct.
+std::string sameFileConflict(const std::vector<NamedPath>& outputs,
+                             const std::vector<NamedPath>& inputs);
+
 int validate(const Registry& registry, const std::vector<std::string>& files, std::ostream& out,
              std::ostream& err);
 enum class ListFormat { Text, Json, Markdown };

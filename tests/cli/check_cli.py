@@ -185,6 +185,50 @@ def check_run_options(opts):
                "the saved world ran differently:\n%s\n%s" % (r.stdout, again.stdout))
 
 
+def check_outputs_distinct(opts):
+    """An output that would replace an input (the scenario, its robot model or vehicle, the runs
+    table) or another output is a usage error, and every file stays as it was (--trace on the
+    scenario replaced it; --save-world on the robot model replaced that)."""
+    with tempfile.TemporaryDirectory() as d:
+        example = os.path.join(opts.source, "configs", "examples", "braitenberg_2b.json")
+        model = os.path.join(d, "model.json")
+        vehicle = os.path.join(d, "vehicle.json")
+        shutil.copy(os.path.join(opts.source, "configs", "robots", "epuck.json"), model)
+        shutil.copy(os.path.join(opts.source, "configs", "vehicles", "aggression_2b.json"), vehicle)
+        with open(example) as f:
+            doc = json.load(f)
+        doc.pop("$schema", None)
+        doc["robot"], doc["vehicle"] = "model.json", "vehicle.json"
+        scenario = os.path.join(d, "scenario.json")
+        with open(scenario, "w") as f:
+            json.dump(doc, f)
+        files = {p: open(p, "rb").read() for p in (scenario, model, vehicle)}
+        other = os.path.join(d, "out.jsonl")
+        cases = [(["--trace", scenario], "--trace %s is the SCENARIO file" % scenario),
+                 (["--save-world", model], "is the robot model file"),
+                 (["--events", os.path.join(d, ".", "vehicle.json")], "is the vehicle file"),
+                 (["--trace", other, "--events", os.path.join(d, "sub", "..", "out.jsonl")],
+                  "--trace and --events name one file")]
+        os.mkdir(os.path.join(d, "sub"))
+        for args, message in cases:
+            r = run([opts.vehicles, "run", scenario, "--duration", "0.5", *args], timeout=60)
+            expect(r.returncode == 2 and message in r.stderr,
+                   "%s: exit %d, %s" % (args, r.returncode, r.stderr))
+        for p, text in files.items():
+            expect(open(p, "rb").read() == text, "%s was changed" % p)
+        expect(not os.path.exists(other), "a refused run wrote %s" % other)
+        r = run([opts.vehicles, "run", scenario, "--duration", "0.5", "--trace", other])
+        expect(r.returncode == 0 and os.path.exists(other), "a distinct --trace: " + r.stderr)
+        runs = os.path.join(d, "runs.csv")
+        with open(runs, "w") as f:
+            f.write("world,range,dv\n1,a,1\n1,b,2\n2,a,3\n2,b,5\n")
+        before = open(runs, "rb").read()
+        r = run([opts.vehicles, "analyze", runs, "--dv", "dv", "--within", "range", "--subject",
+                 "world", "--json", runs])
+        expect(r.returncode == 2 and "--json %s is the RUNS file" % runs in r.stderr, r.stderr)
+        expect(open(runs, "rb").read() == before, "analyze replaced its runs table")
+
+
 def check_schema_valid(opts):
     validator(opts)
 
