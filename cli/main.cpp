@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "vehicles/sim/builtins.h"
+#include "vehicles/sim/scenario.h"
 
 namespace {
 
@@ -33,11 +34,7 @@ CLI::Validator numberIn(double min, double max) {
   return within(min, max, vehicles::cli::parseFinite, "a number");
 }
 
-// The ranges of the scenario fields the options override (a world saved with them loads back).
-constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
-constexpr double kMaxDuration_s = 1e9;
-constexpr std::uint64_t kMaxThreads = 256;
-constexpr std::uint64_t kMaxJobs = 4096;
+constexpr std::uint64_t kMaxJobs = 4096;  // sweep --jobs
 
 }  // namespace
 
@@ -91,9 +88,9 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   auto* seed_option = run->add_option("--seed", seed, "override the scenario's seed")
-                          ->check(integerIn(0, kMaxSeed));
+                          ->check(integerIn(0, vehicles::sim::kMaxSeed));
   auto* duration_option = run->add_option("--duration", duration_s, "override the duration, s")
-                              ->check(numberIn(0, kMaxDuration_s));
+                              ->check(numberIn(0, vehicles::sim::kMaxDuration_s));
   run->add_option("--trace", run_options.trace_file, "write the trace (JSON Lines) here");
   run->add_option("--trace-every", run_options.trace_every, "trace every k-th step (default 1)")
       ->check(integerIn(1, std::numeric_limits<std::uint64_t>::max()));
@@ -101,7 +98,7 @@ int main(int argc, char** argv) {
   run->add_option("--save-world", run_options.save_world,
                   "write the world with every object explicit (JSON) here");
   run->add_option("--threads", run_options.threads, "threads for sensing and deciding")
-      ->check(integerIn(1, kMaxThreads));
+      ->check(integerIn(1, vehicles::sim::kMaxThreads));
   run->callback([&] {
     if (*seed_option) run_options.seed = seed;
     if (*duration_option) run_options.duration_s = duration_s;

@@ -25,8 +25,6 @@ std::string resolve(const std::string& base_file, const std::string& path) {
   return fs::absolute(p).lexically_normal().string();
 }
 
-constexpr long long kMaxSeed = 1ll << 53;  // seeds stay exact as JSON numbers
-
 long long readInteger(const Json& object, const JsonPointer& at, const char* key, long long def,
                       long long min, long long max) {
   auto it = object.find(key);
@@ -218,7 +216,8 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     e.scenario_file = resolve(
         file, readString(document["scenario"], JsonPointer("/scenario"), "a scenario file"));
     if (document.contains("duration_s")) {
-      e.duration_s = readNumber(document["duration_s"], JsonPointer("/duration_s"), 0.0, 1e9);
+      e.duration_s =
+          readNumber(document["duration_s"], JsonPointer("/duration_s"), 0.0, sim::kMaxDuration_s);
     }
     if (document.contains("worlds")) {
       const Json& w = document["worlds"];
@@ -226,7 +225,8 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       requireObject(w, at, "{\"count\": n, \"seed\": s}");
       rejectUnknownKeys(w, at, {"count", "seed", "doc"}, "the worlds");
       e.worlds = static_cast<int>(readInteger(w, at, "count", 1, 1, 1000000));
-      e.master_seed = static_cast<std::uint64_t>(readInteger(w, at, "seed", 0, 0, kMaxSeed));
+      e.master_seed = static_cast<std::uint64_t>(
+          readInteger(w, at, "seed", 0, 0, static_cast<long long>(sim::kMaxSeed)));
     }
     e.replicates = static_cast<int>(readInteger(document, root, "replicates", 1, 1, 1000000));
 

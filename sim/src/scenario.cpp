@@ -304,28 +304,29 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     w.ambient_irradiance = detail::number(document, root, "ambient_irradiance", 0.0, 0.0, kInf);
     // The overrides take the ranges of the fields they replace, so that a world saved with them
     // loads back (and a NaN or a duration of 1e300 s never reaches the step count).
-    if (duration_s && !(*duration_s >= 0.0 && *duration_s <= 1e9)) {
-      std::ostringstream found;  // (1e+300, nan: not std::to_string's 301 digits)
-      found << *duration_s;
-      throw std::invalid_argument(
-          std::string("the duration override must be a number of seconds in [0, 1e9], not ")
-              .append(found.str()));
+    if (duration_s && !(*duration_s >= 0.0 && *duration_s <= kMaxDuration_s)) {
+      std::ostringstream text;  // (1e+09, 1e+300, nan: not std::to_string's 301 digits)
+      text << "the duration override must be a number of seconds in [0, " << kMaxDuration_s
+           << "], not " << *duration_s;
+      throw std::invalid_argument(text.str());
     }
-    if (seed && *seed > (std::uint64_t{1} << 53)) {
-      throw std::invalid_argument(std::string("the seed override must be an integer in [0, 2^53], "
-                                              "not ")
+    if (seed && *seed > kMaxSeed) {
+      throw std::invalid_argument(std::string("the seed override must be an integer in [0, ")
+                                      .append(std::to_string(kMaxSeed))
+                                      .append("], not ")
                                       .append(std::to_string(*seed)));
     }
-    s.duration_s =
-        duration_s ? *duration_s : detail::number(document, root, "duration_s", 60.0, 0.0, 1e9);
+    s.duration_s = duration_s
+                       ? *duration_s
+                       : detail::number(document, root, "duration_s", 60.0, 0.0, kMaxDuration_s);
     w.seed = seed ? *seed
-                  : static_cast<std::uint64_t>(
-                        detail::integer(document, root, "seed", 0, 0, (1ll << 53)));
+                  : static_cast<std::uint64_t>(detail::integer(document, root, "seed", 0, 0,
+                                                               static_cast<long long>(kMaxSeed)));
     s.world_seed = document.contains("world_seed")
-                       ? static_cast<std::uint64_t>(
-                             detail::integer(document, root, "world_seed", 0, 0, (1ll << 53)))
+                       ? static_cast<std::uint64_t>(detail::integer(
+                             document, root, "world_seed", 0, 0, static_cast<long long>(kMaxSeed)))
                        : w.seed;
-    w.threads = static_cast<int>(detail::integer(document, root, "threads", 1, 1, 256));
+    w.threads = static_cast<int>(detail::integer(document, root, "threads", 1, 1, kMaxThreads));
     RobotSpec base;
     if (document.contains("robot"))
       readModelRef(document["robot"], JsonPointer("/robot"), file, base);

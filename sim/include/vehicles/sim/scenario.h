@@ -10,6 +10,7 @@
 //    "generate": {"robots": 10, "boxes": 3, "lights": 1, "clearance_m": 0.05}}
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -19,6 +20,13 @@
 #include "vehicles/sim/world.h"
 
 namespace vehicles::sim {
+
+// The ranges of a scenario's seed (seeds stay exact as JSON numbers), duration and threads,
+// which their overrides (scenarioFromJson's, the command line's) keep too, so that a world
+// saved with them loads back.
+inline constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
+inline constexpr double kMaxDuration_s = 1e9;
+inline constexpr int kMaxThreads = 256;
 
 struct RobotSpec {
   Pose pose;
