@@ -24,14 +24,16 @@ std::string resolve(const std::string& base_file, const std::string& path) {
   return fs::absolute(p).lexically_normal().string();
 }
 
-Box readBox(const Json& v, const JsonPointer& at, const Box& def, bool position) {
+// A box; its centre is read when arena is given, and must lie in it (a box centred outside
+// touches nothing: most likely a slip of units).
+Box readBox(const Json& v, const JsonPointer& at, const Box& def, const WorldDef* arena) {
   requireObject(v, at, "a box object");
   rejectUnknownKeys(v, at, {"x_m", "y_m", "yaw_rad", "size_x_m", "size_y_m", "height_m", "doc"},
                     "a box");
   Box b = def;
-  if (position) {
-    b.x_m = detail::requiredNumber(v, at, "x_m", -kInf, kInf);
-    b.y_m = detail::requiredNumber(v, at, "y_m", -kInf, kInf);
+  if (arena) {
+    b.x_m = detail::requiredNumber(v, at, "x_m", 0.0, arena->width_m);
+    b.y_m = detail::requiredNumber(v, at, "y_m", 0.0, arena->height_m);
   }
   b.yaw_rad =
       detail::number(v, at, "yaw_rad", def.yaw_rad, -4 * std::numbers::pi, 4 * std::numbers::pi);
@@ -348,11 +350,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     }
     if (document.contains("boxes")) {
       for (std::size_t i = 0; i < document["boxes"].size(); ++i) {
-        const JsonPointer at = JsonPointer("/boxes") / i;
-        w.boxes.push_back(readBox(document["boxes"][i], at, Box{}, true));
-        // A box centred outside the arena touches nothing: most likely a slip of units.
-        detail::requiredNumber(document["boxes"][i], at, "x_m", 0.0, w.width_m);
-        detail::requiredNumber(document["boxes"][i], at, "y_m", 0.0, w.height_m);
+        w.boxes.push_back(readBox(document["boxes"][i], JsonPointer("/boxes") / i, Box{}, &w));
       }
     }
     if (document.contains("lights")) {
@@ -401,7 +399,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
       gen.clearance_m = detail::number(g, at, "clearance_m", 0.05, 0.0, kInf);
       gen.wall_clearance_m = detail::number(g, at, "wall_clearance_m", 0.05, 0.0, kInf);
       gen.random_box_yaw = detail::boolean(g, at, "random_box_yaw", true);
-      if (g.contains("box")) gen.box = readBox(g["box"], at / "box", Box{}, false);
+      if (g.contains("box")) gen.box = readBox(g["box"], at / "box", Box{}, nullptr);
       if (g.contains("light")) gen.light = readLight(g["light"], at / "light", Light{}, false);
       const double radius = detail::number(g, at, "robot_radius_m", 0.037, 1e-4, kInf);
       try {
