@@ -371,6 +371,20 @@ TEST_CASE("sweep: shards merged give what one machine writes", "[sweep]") {
     CHECK(read(dir / "foreign/runs.csv") == "precious\n");
     CHECK_FALSE(fs::exists(dir / "foreign/journal.jsonl"));
   }
+  SECTION("every file a finished sweep writes counts as an output (the list keeps up)") {
+    fs::remove(dir / "whole/journal.jsonl");
+    std::vector<std::string> written;
+    for (const auto& item : fs::directory_iterator(dir / "whole")) {
+      written.push_back(item.path().filename().string());
+    }
+    REQUIRE(written.size() >= 7);
+    try {
+      sweep(e, dir / "whole", 1);
+      FAIL("a finished sweep's folder without its journal was accepted");
+    } catch (const std::runtime_error& error) {
+      for (const std::string& name : written) CHECK_THAT(error.what(), Contains(name));
+    }
+  }
 }
 
 TEST_CASE("sweep: bad factors are errors before any run, naming the pointer", "[sweep]") {
