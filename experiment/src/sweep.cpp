@@ -61,6 +61,11 @@ struct Entry {
   double wall_s = 0.0;
 };
 
+// Whether two records of a run agree on its results (wall time aside).
+bool sameResults(const Entry& a, const Entry& b) {
+  return a.values == b.values && a.events == b.events;
+}
+
 Json entryToJson(const RunResult& r) {
   return {{"run", r.id},
           {"values", r.values},
@@ -291,9 +296,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   const std::string journal_path = (fs::path(o.out_dir) / kJournal).string();
 
   std::map<std::size_t, Entry> entries;
-  const bool journaled = fs::exists(journal_path);
-  if (!journaled) refuseForeignOutputs(o.out_dir);
-  if (journaled) {
+  if (fs::exists(journal_path)) {
     if (!o.resume) {
       throw std::runtime_error(o.out_dir + " already holds a sweep (" + journal_path +
                                "); use --resume to continue it, or another --out folder");
@@ -309,6 +312,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     if (j.valid_bytes < j.file_bytes) fs::resize_file(journal_path, j.valid_bytes);
     entries = std::move(j.entries);
   } else {
+    refuseForeignOutputs(o.out_dir);
     writeFileAtomically(journal_path, journalHeader(e, o).dump() + "\n");
   }
 
@@ -421,7 +425,7 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
     checkJournal(j, e, path);
     for (auto& [id, entry] : j.entries) {
       auto [it, inserted] = entries.emplace(id, entry);
-      if (!inserted && (it->second.values != entry.values || it->second.events != entry.events)) {
+      if (!inserted && !sameResults(it->second, entry)) {
         throw std::runtime_error(path + ": run " + std::to_string(id) +
                                  " differs from the same run in another shard");
       }
@@ -456,8 +460,7 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
     const Journal j = readJournal(out_journal);
     checkJournal(j, e, out_journal);
     for (const auto& [id, entry] : j.entries) {
-      const Entry& merged = entries.at(id);
-      if (merged.values != entry.values || merged.events != entry.events) {
+      if (!sameResults(entries.at(id), entry)) {
         throw std::runtime_error(out_journal + ": run " + std::to_string(id) +
                                  " differs from the same run in the shards; use another --out "
                                  "folder or remove that one");
