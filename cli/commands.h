@@ -14,8 +14,9 @@
 namespace vehicles::cli {
 
 // Strict readers of numbers given on the command line: the whole text as a decimal number, or
-// nullopt. parseUnsigned takes digits only (no sign, so "-1" never wraps around, and no value
-// past 2^64 - 1 is saturated); parseFinite takes a finite decimal number (no "nan", no "inf").
+// nullopt. parseUnsigned takes digits only (std::from_chars reads no sign for an unsigned type,
+// so "-1" never wraps around, and reports values past 2^64 - 1 rather than saturating);
+// parseFinite takes a finite decimal number (no "nan", no "inf").
 std::optional<std::uint64_t> parseUnsigned(std::string_view text);
 std::optional<double> parseFinite(std::string_view text);
 
