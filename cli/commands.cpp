@@ -279,7 +279,7 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
       saved.commit();
     }
     AtomicFile trace(options.trace_file), events(options.events_file);
-    sim::TraceWriter trace_writer(trace.stream(), options.trace_every);
+    sim::TraceWriter trace_writer(trace.stream(), world, options.trace_every);
     sim::EventLogWriter event_writer(events.stream());
     if (trace.enabled()) world.addObserver(&trace_writer);
     if (events.enabled()) world.addObserver(&event_writer);

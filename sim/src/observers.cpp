@@ -43,30 +43,71 @@ void EventLogWriter::onStep(const World& world) {
   for (const Event& e : world.events()) out_ << eventToJson(e).dump() << '\n';
 }
 
-void TraceWriter::onStep(const World& world) {
-  // The world's tick counts completed steps; trace the state after every k-th one.
-  if (world.tick() % every_ != 0) return;
+Json traceHeader(const World& world, std::uint64_t every) {
+  return {{"format", "vehicles-trace"}, {"version", kTraceVersion}, {"every", every},
+          {"dt_s", world.def().dt_s},   {"seed", world.def().seed}, {"robots", world.robotCount()}};
+}
+
+Json traceRobot(const World& world, int id) {
+  const RobotState& r = world.robot(id);
+  Json behaviors = Json::array();
+  for (const auto& c : r.decision.contributions) {
+    behaviors.push_back({{"name", c.behavior}, {"activation", c.activation}, {"share", c.weight}});
+  }
+  Json sensors = Json::object();
+  for (const auto& [name, group] : r.percept.groups) {
+    sensors[name] = {{"value", group.value.vector()}, {"raw", group.raw.vector()}};
+  }
+  Json inbox = Json::array();
+  for (const Message& m : r.percept.inbox) {
+    inbox.push_back({{"sender", m.sender},
+                     {"channel", m.channel},
+                     {"payload", m.payload},
+                     {"distance_m", m.distance_m}});
+  }
+  Json sent = Json::array();
+  for (const OutgoingMessage& m : r.outbox) {
+    sent.push_back({{"channel", m.channel}, {"payload", m.payload}});
+  }
+  return {{"id", id},
+          {"x_m", r.pose.x_m},
+          {"y_m", r.pose.y_m},
+          {"yaw_rad", r.pose.yaw_rad},
+          {"left", r.command.left},
+          {"right", r.command.right},
+          {"state", r.controller.state()},
+          {"winner", r.decision.winner},
+          {"behaviors", behaviors},
+          {"sensors", sensors},
+          {"inbox", inbox},
+          {"sent", sent},
+          {"flags", r.controller.memory().flags}};
+}
+
+Json traceLine(const World& world, const std::vector<Event>& events) {
   Json robots = Json::array();
   for (std::size_t i = 0; i < world.robotCount(); ++i) {
-    const RobotState& r = world.robot(static_cast<int>(i));
-    Json shares = Json::object(), suppressed = Json::array();
-    for (const auto& c : r.decision.contributions) {
-      if (c.activation > 0) shares[c.behavior] = c.weight;
-      if (c.activation > 0 && c.weight == 0) suppressed.push_back(c.behavior);
-    }
-    robots.push_back({{"id", i},
-                      {"x_m", r.pose.x_m},
-                      {"y_m", r.pose.y_m},
-                      {"yaw_rad", r.pose.yaw_rad},
-                      {"left", r.command.left},
-                      {"right", r.command.right},
-                      {"state", r.controller.state()},
-                      {"winner", r.decision.winner},
-                      {"contributions", shares},
-                      {"suppressed", suppressed}});
+    robots.push_back(traceRobot(world, static_cast<int>(i)));
   }
-  out_ << Json{{"tick", world.tick()}, {"time_s", world.time_s()}, {"robots", robots}}.dump()
-       << '\n';
+  Json logged = Json::array();
+  for (const Event& e : events) logged.push_back(eventToJson(e));
+  return {
+      {"tick", world.tick()}, {"time_s", world.time_s()}, {"robots", robots}, {"events", logged}};
+}
+
+TraceWriter::TraceWriter(std::ostream& out, const World& world, std::uint64_t every)
+    : out_(out), every_(every ? every : 1) {
+  out_ << traceHeader(world, every_).dump() << '\n';
+}
+
+void TraceWriter::onStep(const World& world) {
+  for (const Event& e : world.events()) {
+    if (e.kind != Event::Kind::Received) pending_.push_back(e);
+  }
+  // The world's tick counts completed steps; trace the state after every k-th one.
+  if (world.tick() % every_ != 0) return;
+  out_ << traceLine(world, pending_).dump() << '\n';
+  pending_.clear();
 }
 
 }  // namespace vehicles::sim

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "vehicles/experiment/compare.h"
@@ -175,12 +176,28 @@ sim::World wallWorld(const std::string& arbiter) {
   return sim::buildWorld(sim::scenarioFromJson(doc, kSource + "/tests/inline.json"), registry());
 }
 
+// A traced robot's share per active behaviour, and its suppressed behaviours (active, share 0).
+std::map<std::string, double> shares(const Json& robot) {
+  std::map<std::string, double> out;
+  for (const Json& b : robot["behaviors"]) {
+    if (b["activation"].get<double>() > 0) out[b["name"]] = b["share"].get<double>();
+  }
+  return out;
+}
+std::vector<std::string> suppressed(const Json& robot) {
+  std::vector<std::string> out;
+  for (const auto& [name, share] : shares(robot)) {
+    if (share == 0) out.push_back(name);
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("arbitration trace: subsumption names the winning layer each tick", "[compare]") {
   sim::World world = wallWorld(R"({"type": "subsumption", "layers": ["avoid", "cruise"]})");
   std::ostringstream trace;
-  sim::TraceWriter writer(trace, 1);
+  sim::TraceWriter writer(trace, world, 1);
   world.addObserver(&writer);
   std::vector<std::string> expected;
   int avoiding = 0;
@@ -199,17 +216,20 @@ TEST_CASE("arbitration trace: subsumption names the winning layer each tick", "[
   CHECK(avoiding > 10);
   CHECK(avoiding < 290);
   std::istringstream lines(trace.str());
+  std::string header;
+  std::getline(lines, header);
+  CHECK(Json::parse(header)["version"] == sim::kTraceVersion);
   std::size_t k = 0;
   for (std::string line; std::getline(lines, line); ++k) {
     INFO("tick " << k);
     const Json r = Json::parse(line)["robots"][0];
     REQUIRE(k < expected.size());
     CHECK(r["winner"] == expected[k]);
-    CHECK(r["contributions"][expected[k]] == 1.0);
+    CHECK(shares(r)[expected[k]] == 1.0);
     if (expected[k] == "avoid") {
-      CHECK(r["suppressed"] == Json::array({"cruise"}));
+      CHECK(suppressed(r) == std::vector<std::string>{"cruise"});
     } else {
-      CHECK(r["suppressed"].empty());
+      CHECK(suppressed(r).empty());
     }
   }
   CHECK(k == 300);
@@ -219,7 +239,7 @@ TEST_CASE("arbitration trace: weighted fusion reports every contributing weight,
           "[compare]") {
   sim::World world = wallWorld(R"({"type": "weighted", "inputs": ["avoid", "cruise"]})");
   std::ostringstream trace;
-  sim::TraceWriter writer(trace, 1);
+  sim::TraceWriter writer(trace, world, 1);
   world.addObserver(&writer);
   // The arbitration metric counts the same ticks.
   const MetricType* type = builtinMetrics().find("arbitration");
@@ -229,18 +249,20 @@ TEST_CASE("arbitration trace: weighted fusion reports every contributing weight,
   world.addObserver(metric.get());
   for (int k = 0; k < 300; ++k) world.step();
   std::istringstream lines(trace.str());
+  std::string header;
+  std::getline(lines, header);
   int both = 0, won_avoid = 0, switches = 0;
   std::string last;
   for (std::string line; std::getline(lines, line);) {
     const Json r = Json::parse(line)["robots"][0];
     double sum = 0.0;
-    for (const auto& [name, weight] : r["contributions"].items()) sum += weight.get<double>();
+    for (const auto& [name, share] : shares(r)) sum += share;
     CHECK_THAT(sum, WithinRel(1.0, 1e-12));
-    both += r["contributions"].size() == 2;
+    both += shares(r).size() == 2;
     won_avoid += r["winner"] == "avoid";
     if (!last.empty() && r["winner"] != last) ++switches;
     last = r["winner"];
-    CHECK(r["suppressed"].empty());  // fusion suppresses nobody
+    CHECK(suppressed(r).empty());  // fusion suppresses nobody
   }
   CHECK(both > 10);  // avoid and cruise blended near the wall
   const MeasureValues v = metric->finish(world);
