@@ -595,7 +595,7 @@ class EventCollector : public sim::Observer {
 }  // namespace
 
 RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& registry,
-                     const MetricRegistry& metrics) {
+                     const MetricRegistry& metrics, sim::Observer* watcher) {
   const auto start = std::chrono::steady_clock::now();
   RunResult result;
   result.id = run.id;
@@ -610,6 +610,7 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
   }
   EventCollector events(run.id, result.events);
   world.addObserver(&events);
+  if (watcher) world.addObserver(watcher);
   const auto steps =
       static_cast<std::uint64_t>(std::llround(scenario.duration_s / scenario.world.dt_s));
   for (std::uint64_t k = 0; k < steps; ++k) world.step();

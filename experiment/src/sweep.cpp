@@ -24,6 +24,7 @@
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/files.h"
 #include "vehicles/experiment/plot.h"
+#include "vehicles/experiment/progress.h"
 #include "vehicles/experiment/stats.h"
 #include "vehicles/experiment/summary.h"
 
@@ -208,18 +209,6 @@ class JournalWriter {
   std::chrono::steady_clock::time_point last_sync_;
 };
 
-std::string jsonlRow(const std::vector<std::string>& columns, const std::vector<Json>& values,
-                     const Json& details) {
-  std::string line = "{";
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i) line.push_back(',');
-    line.append(Json(columns[i]).dump()).push_back(':');
-    line.append(values[i].dump());
-  }
-  line.append(",\"details\":").append(details.dump()).append("}\n");
-  return line;
-}
-
 // Writes the output files from a complete set of entries.
 SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& entries,
                       const std::string& out_dir, const Json& manifest) {
@@ -230,7 +219,7 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
     std::vector<std::string> fields;
     for (const Json& v : entry.values) fields.push_back(csvValue(v));
     csv.append(csvRow(fields));
-    jsonl.append(jsonlRow(columns, entry.values, entry.details));
+    jsonl.append(runsJsonlRow(columns, entry.values, entry.details));
     events.append(entry.events);
     timing.append(std::to_string(id)).append(",").append(Json(entry.wall_s).dump()).append("\n");
     outcome.rows.push_back(entry.values);
@@ -278,6 +267,18 @@ SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& e
 }
 
 }  // namespace
+
+std::string runsJsonlRow(const std::vector<std::string>& columns, const std::vector<Json>& values,
+                         const Json& details) {
+  std::string line = "{";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) line.push_back(',');
+    line.append(Json(columns[i]).dump()).push_back(':');
+    line.append(values[i].dump());
+  }
+  line.append(",\"details\":").append(details.dump()).append("}\n");
+  return line;
+}
 
 std::string csvValue(const Json& value) {
   if (value.is_string()) return value.get<std::string>();
@@ -336,22 +337,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   std::size_t done = 0;
   {
     JournalWriter journal(journal_path);
-    auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-    auto report = [&](bool final) {
-      if (!o.progress) return;
-      const auto now = std::chrono::steady_clock::now();
-      if (!final && now - last_print < std::chrono::milliseconds(200)) return;
-      last_print = now;
-      const double elapsed = std::chrono::duration<double>(now - session_start).count();
-      const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
-      const double eta = rate > 0 ? static_cast<double>(todo.size() - done) / rate : 0.0;
-      char line[160];
-      std::snprintf(line, sizeof line, "\r%zu/%zu runs  %.1f runs/s  ETA %.0f s   ",
-                    outcome.recorded + done, total, rate, eta);
-      progress << line;
-      if (final) progress << "\n";
-      progress.flush();
-    };
+    ProgressLine progress_line(progress, o.progress, "runs", total, outcome.recorded);
     auto worker = [&] {
       for (;;) {
         if (failed) return;
@@ -366,7 +352,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
           entries[r.id] =
               Entry{std::move(r.values), std::move(r.details), std::move(r.events), r.wall_s};
           ++done;
-          report(false);
+          progress_line.update(outcome.recorded + done);
         } catch (...) {
           std::lock_guard<std::mutex> lock(mutex);
           if (!error) error = std::current_exception();
@@ -379,7 +365,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
     worker();
     for (auto& t : threads) t.join();
-    if (done > 0) report(true);
+    if (done > 0) progress_line.finish(outcome.recorded + done);
   }
   outcome.ran = done;
   outcome.jobs = jobs;

@@ -132,9 +132,11 @@ struct RunResult {
   double wall_s = 0.0;       // not deterministic: only for timing.csv
 };
 
-// Runs one run (single-threaded inside the world) and computes its measures.
+// Runs one run (single-threaded inside the world) and computes its measures. A watcher, when
+// given, observes every step too (after the metrics; e.g. to record a replay of the run).
 RunResult executeRun(const Experiment& experiment, const RunSpec& run, const Registry& registry,
-                     const MetricRegistry& metrics = builtinMetrics());
+                     const MetricRegistry& metrics = builtinMetrics(),
+                     sim::Observer* watcher = nullptr);
 
 // 64-bit FNV-1a of a text, as 16 hex digits.
 std::string hashText(const std::string& text);

@@ -68,6 +68,10 @@ SweepOutcome runSweep(const Experiment& experiment, const Registry& registry,
 SweepOutcome mergeShards(const Experiment& experiment, const std::vector<std::string>& shard_dirs,
                          const std::string& out_dir, const std::string& command_line);
 
+// The line of runs.jsonl for a run's values (in runColumns() order) and details.
+std::string runsJsonlRow(const std::vector<std::string>& columns, const std::vector<Json>& values,
+                         const Json& details);
+
 // The text of a value in runs.csv: strings as they are, null as an empty field, numbers as
 // JSON writes them (shortest round-trip form).
 std::string csvValue(const Json& value);
