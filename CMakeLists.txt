@@ -51,6 +51,7 @@ add_subdirectory(behaviors)
 add_subdirectory(arbiters)
 add_subdirectory(sim)
 add_subdirectory(experiment)
+add_subdirectory(viewer)
 add_subdirectory(cli)
 
 if(VEHICLES_BUILD_TESTS)

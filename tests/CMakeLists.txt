@@ -32,6 +32,8 @@ vehicles_test(test_sim SOURCES ${sim_tests} LIBS vehicles::sim)
 file(GLOB experiment_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
 vehicles_test(test_experiment SOURCES ${experiment_tests} LIBS vehicles::experiment)
 
+vehicles_test(test_viewer SOURCES viewer/test_replay.cpp LIBS vehicles::viewer)
+
 # Prints the malformed configs of test_core as JSON, for the schema check below.
 add_executable(dump_malformed core/dump_malformed.cpp)
 target_link_libraries(dump_malformed PRIVATE nlohmann_json::nlohmann_json vehicles_warnings)
@@ -48,6 +50,7 @@ if(CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/sim/*.h ${PROJECT_SOURCE_DIR}/sim/*.cpp
     ${PROJECT_SOURCE_DIR}/experiment/*.h ${PROJECT_SOURCE_DIR}/experiment/*.cpp
     ${PROJECT_SOURCE_DIR}/cli/*.h ${PROJECT_SOURCE_DIR}/cli/*.cpp
+    ${PROJECT_SOURCE_DIR}/viewer/*.h ${PROJECT_SOURCE_DIR}/viewer/*.cpp
     ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
     ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   add_test(NAME "format: clang-format" COMMAND ${CLANG_FORMAT} --dry-run -Werror ${formatted})
