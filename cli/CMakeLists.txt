@@ -1,5 +1,5 @@
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vehicles_cli ${cli_sources})
 set_target_properties(vehicles_cli PROPERTIES OUTPUT_NAME vehicles)
-target_link_libraries(vehicles_cli PRIVATE vehicles::experiment CLI11::CLI11 fmt::fmt vehicles_warnings)
+target_link_libraries(vehicles_cli PRIVATE vehicles::experiment vehicles::viewer CLI11::CLI11 fmt::fmt vehicles_warnings)
 install(TARGETS vehicles_cli RUNTIME DESTINATION bin)

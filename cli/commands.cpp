@@ -17,6 +17,7 @@
 #include "vehicles/core/script.h"
 #include "vehicles/experiment/documents.h"
 #include "vehicles/experiment/metric.h"
+#include "vehicles/experiment/progress.h"
 #include "vehicles/sim/documents.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
@@ -252,20 +253,33 @@ class AtomicFile {
 
 }  // namespace
 
+std::vector<NamedPath> scenarioInputs(const std::string& path, const sim::Scenario& scenario) {
+  std::vector<NamedPath> inputs = {{"SCENARIO", path}};
+  std::set<std::string> read;  // (robots mostly share their files)
+  for (const sim::RobotSpec& robot : scenario.robots) {
+    if (read.insert(robot.model).second) inputs.push_back({"robot model", robot.model});
+    if (read.insert(robot.vehicle).second) inputs.push_back({"vehicle", robot.vehicle});
+  }
+  return inputs;
+}
+
+void stepWorld(sim::World& world, std::uint64_t steps, bool progress, std::ostream& err) {
+  experiment::ProgressLine line(err, progress, "steps", steps, 0, 1.0);
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    world.step();
+    if ((k & 63) == 63) line.update(k + 1);
+  }
+  line.finish(steps);
+}
+
 int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err) {
   try {
     sim::Scenario scenario = sim::loadScenario(options.scenario, options.seed, options.duration_s);
     // No output may replace the scenario, a file it reads, or another output.
-    std::vector<NamedPath> inputs = {{"SCENARIO", options.scenario}};
-    std::set<std::string> read;  // (robots mostly share their files)
-    for (const sim::RobotSpec& robot : scenario.robots) {
-      if (read.insert(robot.model).second) inputs.push_back({"robot model", robot.model});
-      if (read.insert(robot.vehicle).second) inputs.push_back({"vehicle", robot.vehicle});
-    }
     const std::string conflict = sameFileConflict({{"--trace", options.trace_file},
                                                    {"--events", options.events_file},
                                                    {"--save-world", options.save_world}},
-                                                  inputs);
+                                                  scenarioInputs(options.scenario, scenario));
     if (!conflict.empty()) {
       err << "vehicles run: " << conflict << "\n";
       return 2;
@@ -298,7 +312,7 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
     const auto steps =
         static_cast<std::uint64_t>(std::llround(scenario.duration_s / scenario.world.dt_s));
     const auto start = std::chrono::steady_clock::now();
-    for (std::uint64_t k = 0; k < steps; ++k) world.step();
+    stepWorld(world, steps, options.progress, err);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     trace.commit();

@@ -11,6 +11,11 @@
 
 #include "vehicles/core/registry.h"
 
+namespace vehicles::sim {
+class World;
+struct Scenario;
+}  // namespace vehicles::sim
+
 namespace vehicles::cli {
 
 // Strict readers of numbers given on the command line: the whole text as a decimal number, or
@@ -44,8 +49,49 @@ struct RunOptions {
   std::string events_file;  // "" for none
   std::string save_world;   // "" for none: writes the world (all objects explicit) as JSON
   int threads = 0;          // 0: the scenario's setting
+  bool progress = false;    // a progress line on err (a terminal) for runs over a second
 };
 int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err);
+
+// The scenario file and the robot model and vehicle files it reads, as inputs no output may
+// replace.
+std::vector<NamedPath> scenarioInputs(const std::string& path, const sim::Scenario& scenario);
+// Steps the world `steps` times, with a progress line on err (when progress is on and the run
+// takes more than a second).
+void stepWorld(sim::World& world, std::uint64_t steps, bool progress, std::ostream& err);
+
+// `vehicles view`: the replay page of a scenario's run, of a trace with its world, of one run
+// of an experiment, or of an experiment's compared levels side by side (see cli/view.cpp).
+struct ViewOptions {
+  std::string input;  // SCENARIO or EXPERIMENT; "" with --trace
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration_s;
+  std::uint64_t every = 1;  // a frame every k steps
+  std::string out;          // "" for <input stem>.html (and _run<ID>, _world<I>) here
+  std::string trace;        // a trace file (with world: the run's --save-world file)
+  std::string world;        // with trace: a world file; else a comparison's world index
+  std::optional<std::size_t> run_id;
+  int threads = 0;
+  bool progress = false;
+};
+int view(const Registry& registry, const ViewOptions& options, std::ostream& out,
+         std::ostream& err);
+
+// `vehicles snapshot`: an SVG of a scenario's world (or of an experiment's run) at a time, with
+// trails.
+struct SnapshotOptions {
+  std::string input;                  // SCENARIO, or EXPERIMENT with run_id
+  std::optional<std::size_t> run_id;  // an experiment's run
+  std::optional<std::uint64_t> seed;
+  double at_s = 0.0;
+  std::optional<double> trail_from_s;  // default 0: trails from the start
+  std::string out;                     // "" for <input stem>.svg here
+  std::string title;
+  int threads = 0;
+  bool progress = false;
+};
+int snapshot(const Registry& registry, const SnapshotOptions& options, std::ostream& out,
+             std::ostream& err);
 
 int decide(const Registry& registry, const std::string& file, const std::string& script,
            bool as_json, std::ostream& out, std::ostream& err);

@@ -1,5 +1,6 @@
 // vehicles: the command-line front end.
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const vehicles::Registry registry = vehicles::builtinRegistry();
   int code = 0;
+  const bool terminal = ::isatty(STDERR_FILENO);  // progress lines go to stderr
 
   std::vector<std::string> files;
   auto* validate = app.add_subcommand("validate", "check vehicle or controller files");
@@ -102,7 +104,86 @@ int main(int argc, char** argv) {
   run->callback([&] {
     if (*seed_option) run_options.seed = seed;
     if (*duration_option) run_options.duration_s = duration_s;
+    run_options.progress = terminal;
     code = vehicles::cli::run(registry, run_options, std::cout, std::cerr);
+  });
+
+  vehicles::cli::ViewOptions view_options;
+  std::uint64_t view_seed = 0, view_run = 0;
+  double view_duration_s = 0;
+  auto* view = app.add_subcommand(
+      "view", "write a self-contained HTML replay of a run (open it in any browser, offline)");
+  view->footer(
+      "\nExamples:\n"
+      "  vehicles view configs/mobbing/world.json --out mobbing.html\n"
+      "  vehicles run S.json --trace t.jsonl --save-world w.json && "
+      "vehicles view --trace t.jsonl --world w.json\n"
+      "  vehicles view configs/mobbing/experiment.json --run 7\n"
+      "  vehicles view configs/compare/mobbing_arbiters.json --world 0   (levels side by side)");
+  view->add_option("INPUT", view_options.input, "scenario or experiment JSON")
+      ->check(CLI::ExistingFile);
+  auto* view_seed_option = view->add_option("--seed", view_seed, "override the scenario's seed")
+                               ->check(integerIn(0, vehicles::sim::kMaxSeed));
+  auto* view_duration_option =
+      view->add_option("--duration", view_duration_s, "override the duration, s")
+          ->check(numberIn(0, vehicles::sim::kMaxDuration_s));
+  view->add_option("--every", view_options.every, "a frame every k-th step (default 1)")
+      ->check(integerIn(1, 1000000));
+  view->add_option("--out", view_options.out,
+                   "the HTML file (default: the input's name with .html, here)");
+  view->add_option("--trace", view_options.trace, "a trace written by run --trace")
+      ->check(CLI::ExistingFile);
+  view->add_option("--world", view_options.world,
+                   "with --trace: the run's --save-world file; with a comparison: the world "
+                   "index I, one panel per compared level");
+  auto* view_run_option =
+      view->add_option("--run", view_run, "an experiment's run id: replay that run")
+          ->check(integerIn(0, vehicles::sim::kMaxSeed));
+  view->add_option("--threads", view_options.threads, "threads for sensing and deciding")
+      ->check(integerIn(1, vehicles::sim::kMaxThreads));
+  view->callback([&] {
+    if (*view_seed_option) view_options.seed = view_seed;
+    if (*view_duration_option) view_options.duration_s = view_duration_s;
+    if (*view_run_option) view_options.run_id = view_run;
+    view_options.progress = terminal;
+    code = vehicles::cli::view(registry, view_options, std::cout, std::cerr);
+  });
+
+  vehicles::cli::SnapshotOptions snapshot_options;
+  std::uint64_t snapshot_seed = 0;
+  double trail_from_s = 0;
+  auto* snapshot = app.add_subcommand(
+      "snapshot", "write an SVG picture of a scenario's world at a time, with trails");
+  snapshot->footer(
+      "\nExamples:\n  vehicles snapshot configs/mobbing/world.json --at 20 --trail-from 10 "
+      "--out mobbing.svg\n  vehicles snapshot configs/mobbing/experiment.json --run 4 --at 30");
+  snapshot->add_option("INPUT", snapshot_options.input, "scenario JSON, or experiment with --run")
+      ->required()
+      ->check(CLI::ExistingFile);
+  snapshot->add_option("--at", snapshot_options.at_s, "the time shown, s")
+      ->required()
+      ->check(numberIn(0, vehicles::sim::kMaxDuration_s));
+  auto* trail_option =
+      snapshot->add_option("--trail-from", trail_from_s, "trails from this time, s (default 0)")
+          ->check(numberIn(0, vehicles::sim::kMaxDuration_s));
+  std::uint64_t snapshot_run = 0;
+  auto* snapshot_run_option =
+      snapshot->add_option("--run", snapshot_run, "an experiment's run id: that run's world")
+          ->check(integerIn(0, vehicles::sim::kMaxSeed));
+  auto* snapshot_seed_option =
+      snapshot->add_option("--seed", snapshot_seed, "override the scenario's seed")
+          ->check(integerIn(0, vehicles::sim::kMaxSeed));
+  snapshot->add_option("--out", snapshot_options.out,
+                       "the SVG file (default: the scenario's name with .svg, here)");
+  snapshot->add_option("--title", snapshot_options.title, "a title above the picture");
+  snapshot->add_option("--threads", snapshot_options.threads, "threads for sensing and deciding")
+      ->check(integerIn(1, vehicles::sim::kMaxThreads));
+  snapshot->callback([&] {
+    if (*trail_option) snapshot_options.trail_from_s = trail_from_s;
+    if (*snapshot_seed_option) snapshot_options.seed = snapshot_seed;
+    if (*snapshot_run_option) snapshot_options.run_id = snapshot_run;
+    snapshot_options.progress = terminal;
+    code = vehicles::cli::snapshot(registry, snapshot_options, std::cout, std::cerr);
   });
 
   std::string command_line;

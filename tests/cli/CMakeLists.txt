@@ -18,3 +18,12 @@ foreach(name analyze_json analyze_degenerate_json analyze_errors analyze_spec pl
   add_test(NAME "cli: ${name}" COMMAND ${check_stats} ${name})
   set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
 endforeach()
+
+# `vehicles view` and `vehicles snapshot` end to end (what they write; the page's drawing is
+# checked in a real browser by tests/browser/).
+set(check_viewer ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_viewer.py
+    --vehicles $<TARGET_FILE:vehicles_cli> --source ${PROJECT_SOURCE_DIR})
+foreach(name view_page view_trace view_run view_side_by_side snapshot view_errors progress)
+  add_test(NAME "cli: ${name}" COMMAND ${check_viewer} ${name})
+  set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
+endforeach()
