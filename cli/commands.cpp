@@ -16,6 +16,7 @@
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
 #include "vehicles/experiment/documents.h"
+#include "vehicles/experiment/files.h"
 #include "vehicles/experiment/metric.h"
 #include "vehicles/experiment/progress.h"
 #include "vehicles/sim/documents.h"
@@ -43,10 +44,14 @@ std::optional<double> parseFinite(std::string_view text) {
 namespace {
 
 // Whether a and b name one file: the same existing file, or (for files not written yet) the
-// same path once made absolute and normal.
+// same path once made absolute and normal; "-" (standard output) is one file, and a character
+// device none (any number may write it).
 bool sameFile(const std::string& a, const std::string& b) {
   namespace fs = std::filesystem;
   std::error_code error;
+  if (a == "-" || b == "-") return a == b;  // (standard output)
+  // A character device takes any number of writers (--trace /dev/null --events /dev/null).
+  if (fs::is_character_file(a, error)) return false;
   if (fs::exists(a, error) && fs::exists(b, error)) return fs::equivalent(a, b, error);
   return fs::weakly_canonical(fs::absolute(a), error) ==
          fs::weakly_canonical(fs::absolute(b), error);
@@ -217,42 +222,6 @@ int schema(const Registry& registry, std::ostream& out) {
   return 0;
 }
 
-namespace {
-
-// Writes to path + ".tmp" and renames it into place on commit(), so that an interrupted run
-// never leaves a truncated file under the final name.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
-    if (!path_.empty()) {
-      out_.open(tmp_, std::ios::binary | std::ios::trunc);
-      if (!out_) throw std::runtime_error("cannot write " + tmp_);
-    }
-  }
-  ~AtomicFile() {
-    if (!path_.empty() && !committed_) {
-      out_.close();
-      std::remove(tmp_.c_str());
-    }
-  }
-  std::ostream& stream() { return out_; }
-  bool enabled() const { return !path_.empty(); }
-  void commit() {
-    if (path_.empty()) return;
-    out_.close();
-    if (!out_) throw std::runtime_error("error writing " + tmp_);
-    std::filesystem::rename(tmp_, path_);
-    committed_ = true;
-  }
-
- private:
-  std::string path_, tmp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
-
-}  // namespace
-
 std::vector<NamedPath> scenarioInputs(const std::string& path, const sim::Scenario& scenario) {
   std::vector<NamedPath> inputs = {{"SCENARIO", path}};
   std::set<std::string> read;  // (robots mostly share their files)
@@ -287,12 +256,12 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
     if (options.threads > 0) scenario.world.threads = options.threads;
     sim::World world = sim::buildWorld(scenario, registry);
     if (!options.save_world.empty()) {
-      AtomicFile saved(options.save_world);
+      experiment::OutputFile saved(options.save_world);
       const auto dir = std::filesystem::absolute(options.save_world).parent_path().string();
       saved.stream() << sim::scenarioToJson(scenario, dir).dump(1) << "\n";
       saved.commit();
     }
-    AtomicFile trace(options.trace_file), events(options.events_file);
+    experiment::OutputFile trace(options.trace_file), events(options.events_file);
     sim::TraceWriter trace_writer(trace.stream(), world, options.trace_every);
     sim::EventLogWriter event_writer(events.stream());
     if (trace.enabled()) world.addObserver(&trace_writer);
@@ -317,21 +286,25 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     trace.commit();
     events.commit();
+    // With an output on standard output ("-"), the summary goes to stderr.
+    const bool piped =
+        options.trace_file == "-" || options.events_file == "-" || options.save_world == "-";
+    std::ostream& report = piped ? err : out;
 
-    out << fmt::format("scenario {} (seed {})\n", options.scenario, scenario.world.seed);
-    out << fmt::format(
+    report << fmt::format("scenario {} (seed {})\n", options.scenario, scenario.world.seed);
+    report << fmt::format(
         "steps {}  simulated {:.3f} s  wall {:.3f} s  real-time factor {:.0f}x  "
         "({:.0f} robot-steps/s)\n",
         steps, world.time_s(), wall_s, wall_s > 0 ? world.time_s() / wall_s : 0.0,
         wall_s > 0 ? static_cast<double>(steps * world.robotCount()) / wall_s : 0.0);
-    out << fmt::format("{:>5} {:>8} {:>8} {:>8}  {:<10} {:<14} {:>10}\n", "robot", "x_m", "y_m",
-                       "yaw_rad", "state", "winner", "collisions");
+    report << fmt::format("{:>5} {:>8} {:>8} {:>8}  {:<10} {:<14} {:>10}\n", "robot", "x_m", "y_m",
+                          "yaw_rad", "state", "winner", "collisions");
     for (std::size_t i = 0; i < world.robotCount(); ++i) {
       const auto& r = world.robot(static_cast<int>(i));
       const std::string state = r.controller.state();
-      out << fmt::format("{:>5} {:>8.3f} {:>8.3f} {:>8.3f}  {:<10} {:<14} {:>10}\n", i, r.pose.x_m,
-                         r.pose.y_m, r.pose.yaw_rad, state.empty() ? "-" : state,
-                         r.decision.winner.empty() ? "-" : r.decision.winner, collisions[i]);
+      report << fmt::format("{:>5} {:>8.3f} {:>8.3f} {:>8.3f}  {:<10} {:<14} {:>10}\n", i,
+                            r.pose.x_m, r.pose.y_m, r.pose.yaw_rad, state.empty() ? "-" : state,
+                            r.decision.winner.empty() ? "-" : r.decision.winner, collisions[i]);
     }
     return 0;
   } catch (const ConfigError& e) {

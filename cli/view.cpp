@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/experiment/documents.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/experiment/files.h"
@@ -101,11 +102,13 @@ std::vector<std::size_t> sideBySideRuns(const experiment::Experiment& e, std::si
   return ids;
 }
 
+// Writes an output (see experiment::OutputFile) and says so, on stderr when the output itself
+// went to standard output.
 void writeOutput(const std::string& path, const std::string& content, std::ostream& out,
-                 const std::string& what) {
+                 std::ostream& err, const std::string& what) {
   experiment::writeFileAtomically(path, content);
-  out << fmt::format("wrote {} ({:.2f} MB): {}\n", path, static_cast<double>(content.size()) / 1e6,
-                     what);
+  (path == "-" ? err : out) << fmt::format("wrote {} ({:.2f} MB): {}\n", path,
+                                           static_cast<double>(content.size()) / 1e6, what);
 }
 
 int viewOrThrow(const Registry& registry, const ViewOptions& o, std::ostream& out,
@@ -125,6 +128,7 @@ int viewOrThrow(const Registry& registry, const ViewOptions& o, std::ostream& ou
     }
     const sim::Scenario scenario = sim::loadScenario(o.world);
     const sim::World world = sim::buildWorld(scenario, registry);
+    checkRegularFile(o.trace, kMaxTableBytes, "a trace file (JSON Lines)");
     std::ifstream in(o.trace, std::ios::binary);
     if (!in) throw std::runtime_error(experiment::systemError("cannot read", o.trace));
     const viewer::Replay replay = viewer::readTrace(in, o.trace, world);
@@ -216,7 +220,7 @@ int viewOrThrow(const Registry& registry, const ViewOptions& o, std::ostream& ou
                   first["count"].get<std::size_t>(),
                   panels.size() > 1 ? fmt::format(", {} panels", panels.size()) : std::string());
   writeOutput(out_file, viewer::replayPage(viewer::replayDocument(title, std::move(panels))), out,
-              what);
+              err, what);
   return 0;
 }
 
@@ -297,7 +301,7 @@ int snapshot(const Registry& registry, const SnapshotOptions& o, std::ostream& o
     def.trail_from = from > 0 ? from - 1 : 0;
     def.title = o.title;
     writeOutput(
-        out_file, viewer::snapshotSvg(*replay, def), out,
+        out_file, viewer::snapshotSvg(*replay, def), out, err,
         fmt::format("{} robots at {:g} s", replay->robots(), static_cast<double>(at) * dt_s));
     return 0;
   } catch (const Usage& e) {

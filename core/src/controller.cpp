@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/core/prefetch.h"
 
 namespace vehicles {
@@ -500,14 +501,7 @@ std::vector<std::string> Controller::nodeNames() const {
 const Memory& Controller::memory() const { return impl_->memory_; }
 
 Json loadJsonFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ConfigError(path, "", "a readable JSON file",
-                      std::string("an error opening it: ") + std::strerror(errno));
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = readRegularFile(path, kMaxDocumentBytes, "a JSON file");
   try {
     return Json::parse(text, DuplicateKeyCheck(path));
   } catch (const Json::parse_error& e) {

@@ -6,12 +6,21 @@
 namespace vehicles {
 
 namespace {
+// A part of a message cut to about `limit` bytes (at a character boundary) with its full length
+// said, so that a message never grows with the user's text (a 1 MB key gave a 2 MB message).
+std::string shortened(const std::string& text, std::size_t limit = 240) {
+  if (text.size() <= limit) return text;
+  std::size_t cut = limit - 40;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // (UTF-8)
+  return text.substr(0, cut) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 std::string formatMessage(const std::string& file, const std::string& pointer,
                           const std::string& expected, const std::string& found) {
-  std::string where = file.empty() ? std::string("<inline>") : file;
+  std::string where = file.empty() ? std::string("<inline>") : shortened(file);
   where += ": at ";
-  where += pointer.empty() ? std::string("the document root") : pointer;
-  return where + ": expected " + expected + ", found " + found;
+  where += pointer.empty() ? std::string("the document root") : shortened(pointer);
+  return where + ": expected " + shortened(expected, 2000) + ", found " + shortened(found);
 }
 
 std::string lower(std::string s) {

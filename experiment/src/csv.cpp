@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "vehicles/core/files.h"
+
 namespace vehicles::experiment {
 
 namespace {
@@ -144,12 +146,7 @@ CsvTable parseCsv(const std::string& text, const std::string& file) {
 }
 
 CsvTable readCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read error");
-  return parseCsv(text.str(), path);
+  return parseCsv(readRegularFile(path, kMaxTableBytes, "a CSV table"), path);
 }
 
 }  // namespace vehicles::experiment

@@ -229,6 +229,83 @@ def check_outputs_distinct(opts):
         expect(open(runs, "rb").read() == before, "analyze replaced its runs table")
 
 
+def check_outputs_special(opts):
+    """Outputs go where their path leads: a device or FIFO is written as a stream (it stays what
+    it was), a symbolic link's target is written (the link stays), "-" is standard output, and a
+    write error, also one that shows only at close (/dev/full), fails the command with the path
+    and the reason. (Before, /dev/null and /dev/full became regular files, /dev/full returned
+    success, a FIFO became a file and a link was replaced by a file.)"""
+    import stat
+    import threading
+
+    scenario = os.path.join(opts.source, "configs", "mobbing", "world.json")
+    base = [opts.vehicles, "run", scenario, "--duration", "0.5"]
+    for dev in ("/dev/null", "/dev/full"):
+        expect(stat.S_ISCHR(os.stat(dev).st_mode), dev + " is not a device to begin with")
+    r = run(base + ["--trace", "/dev/null", "--events", "/dev/null"], timeout=60)
+    expect(r.returncode == 0, "--trace /dev/null --events /dev/null: " + r.stderr)
+    r = run(base + ["--events", "/dev/full"], timeout=60)
+    expect(r.returncode == 1 and "cannot write /dev/full: No space left on device" in r.stderr,
+           "--events /dev/full: exit %d, %s" % (r.returncode, r.stderr))
+    r = run([opts.vehicles, "view", scenario, "--duration", "0.5", "--out", "/dev/full"],
+            timeout=60)
+    expect(r.returncode == 1 and "No space left on device" in r.stderr, "view --out /dev/full")
+    for dev in ("/dev/null", "/dev/full"):
+        expect(stat.S_ISCHR(os.stat(dev).st_mode), dev + " is no longer a device")
+    with tempfile.TemporaryDirectory() as d:
+        fifo = os.path.join(d, "fifo")
+        os.mkfifo(fifo)
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()))
+        reader.start()
+        r = run(base + ["--trace", fifo], timeout=60)
+        reader.join(60)
+        expect(r.returncode == 0 and stat.S_ISFIFO(os.stat(fifo).st_mode), "--trace FIFO: " +
+               r.stderr)
+        expect(got and got[0].startswith(b'{"dt_s"') and got[0].count(b"\n") == 17,
+               "the FIFO's reader got %r" % (got[0][:80] if got else None))
+        target, link = os.path.join(d, "target.jsonl"), os.path.join(d, "link.jsonl")
+        open(target, "w").close()
+        os.symlink("target.jsonl", link)
+        r = run(base + ["--trace", link], timeout=60)
+        expect(r.returncode == 0 and os.path.islink(link), "--trace LINK: " + r.stderr)
+        expect(os.path.getsize(target) > 1000 and not os.path.exists(target + ".tmp"),
+               "the link's target was not written")
+        r = run(base + ["--trace", "-"], timeout=60)
+        expect(r.returncode == 0 and r.stdout.startswith('{"dt_s"') and
+               "real-time factor" in r.stderr and "real-time factor" not in r.stdout,
+               "--trace -: the trace on stdout, the summary on stderr")
+        r = run(base + ["--trace", "-", "--events", "-"], timeout=60)
+        expect(r.returncode == 2 and "name one file (-)" in r.stderr, "two outputs on stdout")
+        r = run([opts.vehicles, "view", scenario, "--duration", "0.5", "--out", d], timeout=60)
+        expect(r.returncode == 1 and "it is a folder" in r.stderr, "view --out FOLDER: " + r.stderr)
+
+
+def check_inputs_special(opts):
+    """Inputs that are not regular files, or are larger than the stated limit, are refused at
+    once with what they are (validate /dev/zero never ended)."""
+    with tempfile.TemporaryDirectory() as d:
+        fifo, big = os.path.join(d, "fifo.json"), os.path.join(d, "big.json")
+        os.mkfifo(fifo)
+        with open(big, "wb") as f:
+            f.truncate(300 << 20)  # (sparse: takes no disk)
+        cases = [("/dev/zero", "expected a JSON file (a regular file), found a character device"),
+                 (fifo, "found a FIFO (named pipe)"),
+                 (big, "expected a JSON file of at most 256 MiB, found a file of 300 MiB")]
+        for path, message in cases:
+            r = run([opts.vehicles, "validate", path], timeout=30)
+            expect(r.returncode == 1 and message in r.stderr,
+                   "validate %s: exit %d, %s" % (path, r.returncode, r.stderr))
+        r = run([opts.vehicles, "analyze", "/dev/zero", "--dv", "x", "--within", "a", "--subject",
+                 "s"], timeout=30)
+        expect(r.returncode == 1 and "a CSV table (a regular file)" in r.stderr,
+               "analyze /dev/zero: " + r.stderr)
+        world = os.path.join(opts.source, "configs", "mobbing", "world.json")
+        r = run([opts.vehicles, "view", "--trace", fifo, "--world", world], timeout=30)
+        expect(r.returncode == 1 and "a trace file (JSON Lines) (a regular file)" in r.stderr,
+               "view --trace FIFO: " + r.stderr)
+
+
 def check_schema_valid(opts):
     validator(opts)
 
