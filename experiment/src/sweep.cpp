@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "vehicles/core/files.h"
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/files.h"
@@ -35,7 +36,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kJournal = "journal.jsonl";
-constexpr int kJournalFormat = 1;
+// 2: every line carries "check", the hash of its content (format 1 had none).
+constexpr int kJournalFormat = 2;
 
 std::string utcNow() {
   const std::time_t t = std::time(nullptr);
@@ -44,6 +46,33 @@ std::string utcNow() {
   char buffer[32];
   std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buffer;
+}
+
+// A journal line: the record with "check", hashText() of the record's JSON text, added, so
+// that a line edited into another valid record, or damaged on disk, is found on reading.
+std::string sealedLine(Json record) {
+  record["check"] = hashText(record.dump());
+  return record.dump() + "\n";
+}
+
+// Removes a journal line's "check" and verifies it; throws naming the line when it is missing
+// or does not match the content.
+void unseal(Json& record, const std::string& path, std::size_t line) {
+  const auto where = path + ":" + std::to_string(line) + ": ";
+  if (!record.is_object() || !record.contains("check") || !record["check"].is_string()) {
+    throw std::runtime_error(where +
+                             "a journal line without its checksum (\"check\"): written "
+                             "by an older vehicles, or edited; the journal cannot be trusted");
+  }
+  const std::string stored = record["check"].get<std::string>();
+  record.erase("check");
+  if (hashText(record.dump()) != stored) {
+    throw std::runtime_error(
+        where +
+        "the line's checksum does not match its content: it was changed after it was "
+        "written (edited, or damaged on disk), so the journal cannot be trusted; restore "
+        "the journal, or sweep again into a new --out folder");
+  }
 }
 
 Json journalHeader(const Experiment& e, const SweepOptions& o) {
@@ -67,12 +96,13 @@ bool sameResults(const Entry& a, const Entry& b) {
   return a.values == b.values && a.events == b.events;
 }
 
-Json entryToJson(const RunResult& r) {
-  return {{"run", r.id},
-          {"values", r.values},
-          {"details", r.details},
-          {"events", r.events},
-          {"wall_s", r.wall_s}};
+// A run's journal record.
+Json entryToJson(std::size_t id, const Entry& e) {
+  return {{"run", id},
+          {"values", e.values},
+          {"details", e.details},
+          {"events", e.events},
+          {"wall_s", e.wall_s}};
 }
 
 struct Journal {
@@ -84,11 +114,7 @@ struct Journal {
 
 // Reads a journal; a torn last line (no line end) is left out of valid_bytes.
 Journal readJournal(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(systemError("cannot read", path));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = readRegularFile(path, kMaxTableBytes, "a sweep journal");
   Journal j;
   j.file_bytes = text.size();
   std::size_t pos = 0, line = 0;
@@ -108,10 +134,22 @@ Journal readJournal(const std::string& path) {
       if (!value.is_object() || !value.contains("vehicles_journal")) {
         throw std::runtime_error(path + ":1: not a vehicles sweep journal");
       }
+      if (value["vehicles_journal"] != kJournalFormat) {
+        throw std::runtime_error(path + ":1: a journal of format " +
+                                 value["vehicles_journal"].dump() +
+                                 "; this vehicles reads format " + std::to_string(kJournalFormat) +
+                                 " (with checksums): sweep again into a new --out folder");
+      }
+      unseal(value, path, line);
       j.header = value;
     } else {
+      unseal(value, path, line);
       try {
         Entry e;
+        if (!value.at("run").is_number_unsigned()) {
+          throw std::runtime_error("expected a run id (an integer from 0), found " +
+                                   value["run"].dump());
+        }
         const std::size_t id = value.at("run").get<std::size_t>();
         e.values = value.at("values").get<std::vector<Json>>();
         e.details = value.at("details");
@@ -314,7 +352,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     entries = std::move(j.entries);
   } else {
     refuseForeignOutputs(o.out_dir);
-    writeFileAtomically(journal_path, journalHeader(e, o).dump() + "\n");
+    writeFileAtomically(journal_path, sealedLine(journalHeader(e, o)));
   }
 
   std::vector<std::size_t> todo;
@@ -345,12 +383,11 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
         if (k >= todo.size()) return;
         try {
           RunResult r = executeRun(e, runSpec(e, todo[k]), registry);
-          std::string line = entryToJson(r).dump();
-          line.push_back('\n');
+          Entry entry{std::move(r.values), std::move(r.details), std::move(r.events), r.wall_s};
+          const std::string line = sealedLine(entryToJson(r.id, entry));
           std::lock_guard<std::mutex> lock(mutex);
           journal.append(line);
-          entries[r.id] =
-              Entry{std::move(r.values), std::move(r.details), std::move(r.events), r.wall_s};
+          entries[r.id] = std::move(entry);
           ++done;
           progress_line.update(outcome.recorded + done);
         } catch (...) {
@@ -458,17 +495,8 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
   fs::create_directories(out_dir);
   // The merged journal, so that the folder is a complete sweep (resume finds nothing to do).
   SweepOptions whole;
-  std::string journal = journalHeader(e, whole).dump() + "\n";
-  for (const auto& [id, entry] : entries) {
-    journal
-        .append(Json{{"run", id},
-                     {"values", entry.values},
-                     {"details", entry.details},
-                     {"events", entry.events},
-                     {"wall_s", entry.wall_s}}
-                    .dump())
-        .push_back('\n');
-  }
+  std::string journal = sealedLine(journalHeader(e, whole));
+  for (const auto& [id, entry] : entries) journal.append(sealedLine(entryToJson(id, entry)));
   writeFileAtomically((fs::path(out_dir) / kJournal).string(), journal);
   double wall = 0.0;
   for (const auto& [id, entry] : entries) wall += entry.wall_s;

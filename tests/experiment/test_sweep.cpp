@@ -27,6 +27,12 @@ using Catch::Contains;
 
 namespace {
 
+// A journal line's checksum recomputed after an edit, as the sweep writes it.
+void reseal(Json& line) {
+  line.erase("check");
+  line["check"] = hashText(line.dump());
+}
+
 const std::string kSource = VEHICLES_SOURCE_DIR;
 const std::vector<std::string> kOutputs = {"runs.csv", "runs.jsonl", "events.jsonl", "summary.txt",
                                            "summary.json"};
@@ -312,6 +318,68 @@ TEST_CASE("sweep: an interrupted sweep resumes to byte-identical files", "[sweep
   }
 }
 
+TEST_CASE(
+    "sweep: a journal line edited or damaged after it was written is refused, before any "
+    "output is rewritten",
+    "[sweep]") {
+  TempDir dir("sealed");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  sweep(e, dir / "whole", 2);
+  const std::string journal = read(dir / "whole/journal.jsonl");
+  std::vector<std::string> lines;
+  std::istringstream in(journal);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  REQUIRE(lines.size() == 9);
+  // Writes the journal with line k (1-based) replaced, and a stale runs.csv beside it.
+  const auto folder = [&](const std::string& name, std::size_t k, const std::string& text) {
+    const fs::path d = dir / name;
+    fs::create_directories(d);
+    std::ofstream out(d / "journal.jsonl", std::ios::binary);
+    for (std::size_t i = 0; i < lines.size(); ++i) out << (i + 1 == k ? text : lines[i]) << "\n";
+    std::ofstream(d / "runs.csv") << "stale\n";
+    return d;
+  };
+  const auto edited = [&](std::size_t k, auto change) {
+    Json j = Json::parse(lines[k - 1]);
+    change(j);
+    return j.dump();
+  };
+  // Participation 100 made 700 (the finding: it went into the summary as a mean of 158%).
+  const std::size_t measure = runColumns(e).size() - 2;
+  const std::string participation = edited(3, [&](Json& j) { j["values"][measure] = 700; });
+  const std::string seed = edited(4, [](Json& j) { j["values"][4] = 12345; });
+  std::string flipped = lines[5];
+  // One bit of a digit (a digit still: '0' ^ 1 is '1', '8' ^ 1 is '9'), in the details.
+  flipped[flipped.find_first_of("0123456789", flipped.find("\"details\":"))] ^= 0x01;
+  const std::string header = edited(1, [](Json& j) { j["runs"] = 9; });
+  const std::string negative = edited(2, [](Json& j) {
+    j["run"] = -3;
+    reseal(j);
+  });
+  const std::string unsealed = edited(2, [](Json& j) { j.erase("check"); });
+  struct Case {
+    std::string name;
+    std::size_t line;
+    std::string text, message;
+  };
+  const std::vector<Case> cases = {
+      {"participation", 3, participation, ":3: the line's checksum does not match its content"},
+      {"seed", 4, seed, ":4: the line's checksum does not match"},
+      {"bit", 6, flipped, ":6: the line's checksum does not match"},
+      {"header", 1, header, ":1: the line's checksum does not match"},
+      {"negative", 2, negative, ":2: expected a run id (an integer from 0), found -3"},
+      {"unsealed", 2, unsealed, ":2: a journal line without its checksum"}};
+  for (const Case& c : cases) {
+    INFO(c.name);
+    const fs::path d = folder(c.name, c.line, c.text);
+    CHECK_THROWS_WITH(sweep(e, d, 1, true), Contains(c.message));
+    CHECK(read(d / "runs.csv") == "stale\n");  // nothing rewritten
+    // The same journal as a shard, or as the merge's output folder, is refused too.
+    CHECK_THROWS_WITH(mergeShards(e, {d}, dir / ("merged_" + c.name), ""), Contains(c.message));
+    CHECK_FALSE(fs::exists(fs::path(dir / ("merged_" + c.name)) / "runs.csv"));
+  }
+}
+
 TEST_CASE("sweep: shards merged give what one machine writes", "[sweep]") {
   TempDir dir("shards");
   const Experiment e = load(smallExperiment(), dir / "small.json");
@@ -350,8 +418,10 @@ TEST_CASE("sweep: shards merged give what one machine writes", "[sweep]") {
     std::string journal;
     for (std::string line; std::getline(lines, line);) {
       Json j = Json::parse(line);
-      if (j.contains("run") && j["run"] == 0)
+      if (j.contains("run") && j["run"] == 0) {
         j["values"].back() = j["values"].back().get<int>() + 1;
+        reseal(j);  // (a valid journal of other results)
+      }
       journal.append(j.dump()).append("\n");
     }
     fs::create_directories(dir / "edited");
