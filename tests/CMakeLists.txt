@@ -39,6 +39,11 @@ add_executable(dump_malformed core/dump_malformed.cpp)
 target_link_libraries(dump_malformed PRIVATE nlohmann_json::nlohmann_json vehicles_warnings)
 
 add_subdirectory(cli)
+# The replay page in a real browser: once, in the release build (the page does not depend on the
+# sanitizers; the ASan build checks `vehicles view` itself through tests/cli).
+if(NOT VEHICLES_SANITIZE)
+  add_subdirectory(browser)
+endif()
 
 # The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
 find_program(CLANG_FORMAT clang-format)

@@ -266,8 +266,7 @@
         w: 0, h: 0, s: 1, ox: 0, oy: 0, rect: null,
         drawn: {frame: -1, px: new Float32Array(P.N), py: new Float32Array(P.N),
           pr: new Float32Array(P.N)}};
-      // Pointer events: their coordinates are fractional (a MouseEvent's are truncated).
-      canvas.addEventListener('pointerdown', (e) => onCanvasClick(view, e));
+      setupCanvasPointer(view);
       views.push(view);
     }
   }
@@ -297,14 +296,48 @@
       v.canvas.width = Math.max(1, Math.round(w * dpr));
       v.canvas.height = Math.max(1, Math.round(h * dpr));
       v.ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-      // World metres to CSS pixels, y up; room below the arena for the scale bar.
-      const margin = 12, bottom = 30;
-      const aw = v.P.arena.width_m, ah = v.P.arena.height_m;
-      v.s = Math.max(1e-6, Math.min((w - 2 * margin) / aw, (h - margin - bottom) / ah));
-      v.ox = (w - aw * v.s) / 2;
-      v.oy = margin + ((h - margin - bottom) - ah * v.s) / 2 + ah * v.s;  // pixel y of world y=0
+      placeView(v);
     }
     layoutTimeline();
+  }
+
+  // The camera: a zoom about a world point, shared by every panel so that side-by-side panels
+  // stay aligned. Zoom 1 shows the whole arena, centred.
+  const camera = {zoom: 1, x: 0, y: 0};
+  const VIEW_MARGIN = 12, VIEW_BOTTOM = 30;  // room below the arena for the scale bar
+
+  // World metres to CSS pixels, y up: pixel x = ox + x_m * s, pixel y = oy - y_m * s.
+  function placeView(v) {
+    const aw = v.P.arena.width_m, ah = v.P.arena.height_m;
+    const areaH = v.h - VIEW_MARGIN - VIEW_BOTTOM;
+    const fit = Math.max(1e-6, Math.min((v.w - 2 * VIEW_MARGIN) / aw, areaH / ah));
+    v.s = fit * camera.zoom;
+    const cx = camera.zoom === 1 ? aw / 2 : camera.x, cy = camera.zoom === 1 ? ah / 2 : camera.y;
+    v.ox = v.w / 2 - cx * v.s;
+    v.oy = VIEW_MARGIN + areaH / 2 + cy * v.s;
+  }
+
+  // Zooms by `factor` keeping the world point under (mx, my) of view v where it is.
+  function zoomAt(v, mx, my, factor) {
+    const wx = (mx - v.ox) / v.s, wy = (v.oy - my) / v.s;
+    const zoom = Math.max(1, Math.min(64, camera.zoom * factor));
+    const s = v.s * (zoom / camera.zoom);
+    const areaH = v.h - VIEW_MARGIN - VIEW_BOTTOM;
+    camera.zoom = zoom;
+    moveCamera(v, wx - (mx - v.w / 2) / s, wy + (my - VIEW_MARGIN - areaH / 2) / s);
+  }
+
+  function moveCamera(v, x, y) {
+    camera.x = Math.max(0, Math.min(v.P.arena.width_m, x));
+    camera.y = Math.max(0, Math.min(v.P.arena.height_m, y));
+    for (const w of views) placeView(w);
+    render();
+  }
+
+  function resetCamera() {
+    camera.zoom = 1;
+    for (const w of views) placeView(w);
+    render();
   }
 
   // ===========================================================================================
@@ -337,7 +370,7 @@
     ctx.fillStyle = '#fbfbf8';
     ctx.fillRect(ox, oy - H * s, W * s, H * s);
     // A faint grid at the scale bar's step, to read distances anywhere.
-    const step = niceLength(Math.max(W, H) / 5);
+    const step = niceLength(Math.min(Math.max(W, H), Math.max(v.w, v.h) / s) / 5);
     if (step * s >= 24) {
       ctx.beginPath();
       for (let x = step; x < W - 1e-9; x += step) {
@@ -410,8 +443,9 @@
 
   function drawScaleBar(v) {
     const {ctx, P, s, ox, oy} = v;
-    const len = niceLength(P.arena.width_m / 4);
-    const x0 = ox, x1 = ox + len * s, y = oy + 17;
+    const len = niceLength(Math.min(P.arena.width_m, (v.w - 2 * VIEW_MARGIN) / s) / 4);
+    // Under the arena's left corner, or at the canvas's when zoomed in.
+    const x0 = Math.max(VIEW_MARGIN, ox), x1 = x0 + len * s, y = Math.min(v.h - 13, oy + 17);
     ctx.strokeStyle = '#2f3a4a';
     ctx.lineWidth = 2;
     ctx.beginPath();
@@ -424,7 +458,9 @@
     ctx.fillText(lengthLabel(len), x1 + 6, y - 1);
     ctx.textAlign = 'right';
     ctx.fillStyle = '#5f6b7a';
-    ctx.fillText(`${P.arena.width_m} m \u00d7 ${P.arena.height_m} m`, ox + P.arena.width_m * s, y - 1);
+    const size = `${P.arena.width_m} m \u00d7 ${P.arena.height_m} m` +
+      (camera.zoom > 1 ? ` \u00b7 zoom ${+camera.zoom.toFixed(1)}\u00d7 (double-click: all)` : '');
+    ctx.fillText(size, Math.min(v.w - VIEW_MARGIN, ox + P.arena.width_m * s), y - 1);
   }
 
   // Robot poses at frame f into the view's drawn arrays (CSS pixels in the canvas).
@@ -538,7 +574,18 @@
       const path = paths[levelOf(RAY_LEVELS, value)];
       path.moveTo(x0, y0);
       path.lineTo(x1, y1);
-      if (r === selected) labels.push([x1, y1, yaw, value]);
+      if (r === selected) {
+        // The label where the ray leaves the arena, if it does (the ray is clipped there).
+        const dx = Math.cos(yaw) * reach, dy = Math.sin(yaw) * reach;
+        const W = P.arena.width_m, H = P.arena.height_m;
+        let t = 1;
+        if (x + dx > W) t = Math.min(t, (W - x) / dx);
+        if (x + dx < 0) t = Math.min(t, -x / dx);
+        if (y + dy > H) t = Math.min(t, (H - y) / dy);
+        if (y + dy < 0) t = Math.min(t, -y / dy);
+        t = Math.max(0, t);
+        labels.push([ox + (x + dx * t) * s, oy - (y + dy * t) * s, yaw, value]);
+      }
     });
     RAY_LEVELS.forEach((lv, i) => {
       ctx.strokeStyle = lv.colour;
@@ -550,19 +597,21 @@
 
   // The selected robot's readings at its rays' ends, drawn above the robots.
   function drawRayLabels(v, labels) {
-    const {ctx} = v;
-    if (labels.length) {
-      ctx.font = '10px ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, monospace';
-      ctx.textAlign = 'center';
-      ctx.textBaseline = 'middle';
-      for (const [x, y, yaw, value] of labels) {
-        const tx = x + Math.cos(yaw) * 12, ty = y - Math.sin(yaw) * 12;
-        const text = value.toFixed(2);
-        ctx.fillStyle = 'rgba(255, 255, 255, 0.85)';
-        ctx.fillRect(tx - 12, ty - 6, 24, 12);
-        ctx.fillStyle = '#8a2e00';
-        ctx.fillText(text, tx, ty);
-      }
+    const {ctx, P, s, ox, oy} = v;
+    if (!labels.length) return;
+    ctx.font = '10px ui-monospace, "DejaVu Sans Mono", Menlo, Consolas, monospace';
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    const left = ox + 12, right = ox + P.arena.width_m * s - 12;
+    const top = oy - P.arena.height_m * s + 6, bottom = oy - 6;
+    for (const [x, y, yaw, value] of labels) {
+      // Just beyond the ray's end, kept inside the arena.
+      const tx = Math.max(left, Math.min(right, x + Math.cos(yaw) * 12));
+      const ty = Math.max(top, Math.min(bottom, y - Math.sin(yaw) * 12));
+      ctx.fillStyle = 'rgba(255, 255, 255, 0.85)';
+      ctx.fillRect(tx - 12, ty - 6, 24, 12);
+      ctx.fillStyle = '#8a2e00';
+      ctx.fillText(value.toFixed(2), tx, ty);
     }
   }
 
@@ -855,24 +904,17 @@
     tl.rect = tl.canvas.getBoundingClientRect();
   }
 
-  // The mark nearest the pointer within a few pixels (in the lane under it, else any lane).
+  // The mark nearest the pointer, within 4 pixel columns, in the lane under it (or null).
   function markNear(px, py) {
     const col = Math.floor(px - tl.gx);
-    let best = null;
-    for (const lane of tl.lanes) {
-      const inLane = py >= lane.y - 1 && py <= lane.y + lane.h + 1;
-      const reach = inLane ? 4 : 0;
-      if (!inLane) continue;
-      for (let d = 0; d <= reach; d++) {
-        for (const c of [col - d, col + d]) {
-          if (c >= 0 && c < tl.gw && lane.count[c] && (!best || d < best.d)) {
-            best = {d, tick: lane.first[c]};
-          }
-        }
-        if (best) return best;
+    const lane = tl.lanes.find((l) => py >= l.y - 1 && py <= l.y + l.h + 1);
+    if (!lane) return null;
+    for (let d = 0; d <= 4; d++) {
+      for (const c of [col - d, col + d]) {
+        if (c >= 0 && c < tl.gw && lane.count[c]) return {tick: lane.first[c]};
       }
     }
-    return best;
+    return null;
   }
 
   function onTimelinePointer(e) {
@@ -1080,7 +1122,37 @@
     if (handled) e.preventDefault();
   }
 
-  // A click on a canvas selects the robot under it (in every panel), or clears the selection.
+  // On a canvas: a click selects the robot under it (in every panel) or clears the selection; a
+  // drag pans and the wheel zooms (every panel alike); a double click shows the whole arena.
+  // Pointer events: their coordinates are fractional (a MouseEvent's are truncated).
+  function setupCanvasPointer(v) {
+    const c = v.canvas;
+    let press = null;
+    c.addEventListener('pointerdown', (e) => {
+      if (e.button !== 0) return;
+      press = {x: e.clientX, y: e.clientY, camX: camera.x, camY: camera.y, moved: false};
+      c.setPointerCapture(e.pointerId);
+    });
+    c.addEventListener('pointermove', (e) => {
+      if (!press) return;
+      const dx = e.clientX - press.x, dy = e.clientY - press.y;
+      if (!press.moved && Math.hypot(dx, dy) < 4) return;
+      press.moved = true;
+      if (camera.zoom > 1) moveCamera(v, press.camX - dx / v.s, press.camY + dy / v.s);
+    });
+    c.addEventListener('pointerup', (e) => {
+      if (press && !press.moved) onCanvasClick(v, e);
+      press = null;
+    });
+    c.addEventListener('pointercancel', () => { press = null; });
+    c.addEventListener('wheel', (e) => {
+      e.preventDefault();
+      const rect = c.getBoundingClientRect();
+      zoomAt(v, e.clientX - rect.left, e.clientY - rect.top, Math.pow(1.0015, -e.deltaY));
+    }, {passive: false});
+    c.addEventListener('dblclick', resetCamera);
+  }
+
   function onCanvasClick(v, e) {
     const rect = v.canvas.getBoundingClientRect();
     const x = e.clientX - rect.left, y = e.clientY - rect.top;
@@ -1309,7 +1381,7 @@
     // The scenario's path, unless the title already says it.
     if (src.scenario && !title.includes(String(src.scenario))) parts.push(String(src.scenario));
     if (src.seed !== undefined) parts.push(`seed ${src.seed}`);
-    if (src.run !== undefined) parts.push(`run ${src.run}`);
+    if (src.run !== undefined && panels.length === 1) parts.push(`run ${src.run}`);
     if (src.level !== undefined && panels.length === 1) parts.push(`level ${src.level}`);
     parts.push(`${main.N} robot${main.N === 1 ? '' : 's'}`);
     parts.push(`dt ${main.dt} s${main.every > 1 ? `, every ${main.every} steps` : ''}`);
@@ -1320,16 +1392,35 @@
         `${Math.min(600, 150 + 86 * panels.length)}px`);
       el('robot').classList.add('multi');
     }
-    if (main.record && typeof main.record === 'object') {
-      const box = document.createElement('section');
-      box.className = 'box record';
-      const rows = Object.entries(main.record).filter(([, v]) => v === null || typeof v !== 'object');
-      box.innerHTML = '<details><summary><h2 style="display:inline">Run record</h2></summary>' +
-        '<div class="robot"><table><tbody>' + rows.map(([k, v]) =>
-          `<tr><td>${esc(k)}</td><td class="num">${esc(typeof v === 'number' ? +v.toPrecision(6) : v)}</td></tr>`)
-          .join('') + '</tbody></table></div></details>';
-      el('robot').closest('.box').before(box);
+    buildRecord();
+  }
+
+  // The run's record (a page made with --run, or each level's side by side): its scalar fields,
+  // one column per panel, in a box that opens on demand.
+  function buildRecord() {
+    const records = panels.map((P) => P.record);
+    if (!records.some(Boolean)) return;
+    const keys = [];
+    for (const r of records) {
+      for (const [k, x] of Object.entries(r || {})) {
+        if ((x === null || typeof x !== 'object') && !keys.includes(k)) keys.push(k);
+      }
     }
+    // Integers (seeds, counts) exactly; other numbers to 6 significant digits.
+    const cell = (x) => (x === undefined ? '' : esc(typeof x === 'number' && !Number.isInteger(x) ? +x.toPrecision(6) : x));
+    const multi = panels.length > 1;
+    const head = multi ? '<thead><tr><th></th>' +
+      panels.map((P) => `<th>${esc(P.label).replace(/_/g, '_<wbr>')}</th>`).join('') + '</tr></thead>' : '';
+    // Long names and numbers are cut to the column; their title holds them whole.
+    const body = keys.map((k) => `<tr><td title="${esc(k)}">${esc(k)}</td>` +
+      records.map((r) => `<td class="num" title="${cell(r ? r[k] : undefined)}">${cell(r ? r[k] : undefined)}</td>`)
+        .join('') + '</tr>').join('');
+    const box = document.createElement('section');
+    box.className = 'box record';
+    box.innerHTML = `<details><summary><h2>Run record${multi ? 's' : ''}</h2></summary>` +
+      `<div class="robot${multi ? ' multi' : ''}"><table class="heads">${multi ? '<colgroup><col class="label"></colgroup>' : ''}` +
+      `${head}<tbody>${body}</tbody></table></div></details>`;
+    el('robot').closest('.box').before(box);
   }
 
   // ===========================================================================================
