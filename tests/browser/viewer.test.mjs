@@ -372,7 +372,8 @@ function expectPanelEqualsTrace(data, t, what) {
     const shown = data.sensors[group];
     expect(shown, `${what} sensor group ${group} missing`);
     expect(shown.value.length === g.value.length, `${what} ${group}: ${shown.value.length} readings`);
-    g.value.forEach((x, k) => near(shown.value[k], x, f32tol(x), `${what} ${group}[${k}] value`));
+    // (The page computes the normalised values from the float32 raw ones: about 1e-7 off.)
+    g.value.forEach((x, k) => near(shown.value[k], x, 1e-6, `${what} ${group}[${k}] value`));
     g.raw.forEach((x, k) => near(shown.raw[k], x, f32tol(x), `${what} ${group}[${k}] raw`));
   }
   expect(data.inbox.length === t.inbox.length, `${what} inbox ${data.inbox.length}, trace ${t.inbox.length}`);

@@ -141,8 +141,18 @@
     P.readings = (p.readings || []).map((r, k) => {
       const group = groupIndex(r.group);
       const entry = {group, name: P.groups[group] ?? String(r.group), size: r.size};
-      lazy(entry, 'value', () => column(r.value, 'f32', FN * r.size, `readings[${k}].value`));
       lazy(entry, 'raw', () => column(r.raw, 'f32', FN * r.size, `readings[${k}].raw`));
+      // The normalised values: a column of their own, or (when every model normalises the group
+      // alike) (raw - raw_none) / (raw_full - raw_none) in [0, 1], as the simulator computes them.
+      lazy(entry, 'value', () => {
+        if (r.value !== undefined) return column(r.value, 'f32', FN * r.size, `readings[${k}].value`);
+        const raw = entry.raw, out = new Float32Array(raw.length);
+        const none = r.raw_none, inverse = 1 / (r.raw_full - r.raw_none);
+        for (let i = 0; i < raw.length; i++) {
+          out[i] = Math.min(1, Math.max(0, (raw[i] - none) * inverse));  // (NaN stays NaN)
+        }
+        return out;
+      });
       return entry;
     });
     const inbox = p.inbox || {};

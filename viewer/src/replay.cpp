@@ -61,7 +61,9 @@ Replay::Replay(const sim::World& world, std::uint64_t every)
                            {"x_m", poses(g, &sim::SensorPose::x_m)},
                            {"y_m", poses(g, &sim::SensorPose::y_m)},
                            {"yaw_rad", poses(g, &sim::SensorPose::yaw_rad)},
-                           {"reach_m", g.rayLength_m() * std::cos(g.elevation_rad)}});
+                           {"reach_m", g.rayLength_m() * std::cos(g.elevation_rad)},
+                           {"raw_none", g.raw_none},
+                           {"raw_full", g.raw_full}});
       }
       models_.push_back(
           {{"name", r.model->name}, {"radius_m", r.model->body_radius_m}, {"sensors", sensors}});
@@ -71,10 +73,17 @@ Replay::Replay(const sim::World& world, std::uint64_t every)
   }
   // A group's size is the largest of the models that have it.
   readings_.resize(groups_.names.size());
+  std::vector<bool> seen(readings_.size(), false);
   for (const Json& m : models_) {
     for (const Json& s : m["sensors"]) {
-      auto& size = readings_[static_cast<std::size_t>(groups_.index.at(s["group"]))].size;
-      size = std::max(size, s["size"].get<std::size_t>());
+      const auto g = static_cast<std::size_t>(groups_.index.at(s["group"]));
+      Readings& r = readings_[g];
+      r.size = std::max(r.size, s["size"].get<std::size_t>());
+      const double none = s["raw_none"], full = s["raw_full"];
+      if (seen[g] && (none != r.raw_none || full != r.raw_full)) r.one_normalisation = false;
+      r.raw_none = none;
+      r.raw_full = full;
+      seen[g] = true;
     }
   }
 }
@@ -288,10 +297,15 @@ Json Replay::panel(const std::string& label, const Json& source, const Json& rec
         {{"id", r}, {"model", robots_[r].model}, {"radio_range_m", robots_[r].radio_range_m}});
   }
   for (std::size_t g = 0; g < readings_.size(); ++g) {
-    readings.push_back({{"group", groups_.names[g]},
-                        {"size", readings_[g].size},
-                        {"value", column(readings_[g].value)},
-                        {"raw", column(readings_[g].raw)}});
+    const Readings& r = readings_[g];
+    Json entry = {{"group", groups_.names[g]}, {"size", r.size}, {"raw", column(r.raw)}};
+    if (r.one_normalisation) {
+      entry["raw_none"] = r.raw_none;
+      entry["raw_full"] = r.raw_full;
+    } else {
+      entry["value"] = column(r.value);
+    }
+    readings.push_back(std::move(entry));
   }
   return {{"label", label},
           {"source", source},

@@ -64,6 +64,11 @@ class Replay {
   struct Readings {  // one sensor group, all frames
     std::size_t size = 0;
     std::vector<float> value, raw;
+    // The raw values read with no stimulus and with the strongest, when every model with the
+    // group has the same: the page then computes the normalised values from the raw ones (and
+    // the document holds no value column: a third smaller for the e-puck).
+    double raw_none = 0.0, raw_full = 1.0;
+    bool one_normalisation = true;
   };
 
   // Frame building, shared by the two addFrame()s: beginFrame, then per robot in order
