@@ -86,6 +86,7 @@ void readModelRef(const Json& v, const JsonPointer& at, const std::string& file,
   } else if (v.is_string()) {
     spec.model = resolve(file, v.get<std::string>());
     spec.model_json = nullptr;
+    spec.model_at = at.to_string();
   } else {
     throw ConfigError("", at.to_string(), "a robot model file name or an inline robot model",
                       describe(v));
@@ -336,6 +337,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
       const Json& v = document["vehicle"];
       if (v.is_string()) {
         base.vehicle = resolve(file, v.get<std::string>());
+        base.vehicle_at = "/vehicle";
       } else if (v.is_object()) {
         base.vehicle_json = v;
       } else {
@@ -379,6 +381,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
             spec.vehicle =
                 resolve(file, readString(r["vehicle"], at / "vehicle", "a vehicle file"));
             spec.vehicle_json = nullptr;
+            spec.vehicle_at = (at / "vehicle").to_string();
           }
         }
         s.robots.push_back(std::move(spec));
@@ -425,6 +428,25 @@ Scenario loadScenario(const std::string& path, std::optional<std::uint64_t> seed
   return scenarioFromJson(loadJsonFile(path), path, seed, duration_s);
 }
 
+namespace {
+
+// Reads a file that a document names at `pointer`; when it cannot be read (missing, not a
+// regular file, too large), the error is the naming document's, at that key. (Errors inside the
+// file name the file itself.)
+Json loadReferenced(const std::string& path, const std::string& referrer,
+                    const std::string& pointer, const std::string& what) {
+  try {
+    return loadJsonFile(path);
+  } catch (const ConfigError& e) {
+    if (e.file() != path || !e.pointer().empty() || e.expected().rfind("a JSON file", 0) != 0) {
+      throw;
+    }
+    throw ConfigError(referrer, pointer, what + " (" + path + ")", e.found());
+  }
+}
+
+}  // namespace
+
 World buildWorld(const Scenario& scenario, const Registry& registry) {
   World world(scenario.world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;
@@ -440,7 +462,10 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
     if (!spec.vehicle.empty()) {
       auto it = vehicles.find(spec.vehicle);
       if (it == vehicles.end())
-        it = vehicles.emplace(spec.vehicle, loadJsonFile(spec.vehicle)).first;
+        it = vehicles
+                 .emplace(spec.vehicle, loadReferenced(spec.vehicle, scenario.file, spec.vehicle_at,
+                                                       "a vehicle file"))
+                 .first;
       vehicle = &it->second;
     }
     const Json& doc = *vehicle;
@@ -461,9 +486,12 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       }
     } else {
       std::string model_file = spec.model;
+      std::string named_in = scenario.file, named_at = spec.model_at;
       if (model_file.empty() && doc.is_object() && doc.contains("robot") &&
           doc["robot"].is_string()) {
         model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
+        named_in = vehicle_file;
+        named_at = "/robot";
       }
       if (model_file.empty()) {
         throw ConfigError(scenario.file, where,
@@ -473,8 +501,10 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       auto m = models.find(model_file);
       if (m == models.end()) {
         m = models
-                .emplace(model_file, std::make_shared<const RobotModel>(
-                                         robotModelFromJson(loadJsonFile(model_file), model_file)))
+                .emplace(model_file,
+                         std::make_shared<const RobotModel>(robotModelFromJson(
+                             loadReferenced(model_file, named_in, named_at, "a robot model file"),
+                             model_file)))
                 .first;
       }
       model = m->second;

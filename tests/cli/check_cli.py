@@ -283,7 +283,8 @@ def check_outputs_special(opts):
 
 def check_inputs_special(opts):
     """Inputs that are not regular files, or are larger than the stated limit, are refused at
-    once with what they are (validate /dev/zero never ended)."""
+    once with what they are (validate /dev/zero never ended), and a file a document names is
+    reported at the key that names it."""
     with tempfile.TemporaryDirectory() as d:
         fifo, big = os.path.join(d, "fifo.json"), os.path.join(d, "big.json")
         os.mkfifo(fifo)
@@ -300,6 +301,35 @@ def check_inputs_special(opts):
                  "s"], timeout=30)
         expect(r.returncode == 1 and "a CSV table (a regular file)" in r.stderr,
                "analyze /dev/zero: " + r.stderr)
+        # A file that a document names but that cannot be read is that document's error, at the
+        # key that names it (before, only the missing file was named).
+        with open(os.path.join(opts.source, "configs", "mobbing", "world.json")) as f:
+            base = json.load(f)
+        base["robot"] = os.path.join(opts.source, "configs", "robots", "epuck.json")
+        base["vehicle"] = os.path.join(opts.source, "configs", "mobbing", "controller.json")
+        vehicle = os.path.join(d, "vehicle.json")
+        with open(vehicle, "w") as f:
+            json.dump({"robot": "no_model.json", "controller": {
+                "behaviors": {"c": {"type": "cruise"}}, "arbiter": "c"}}, f)
+        cases = [({"robot": "no_such_model.json"}, "scenario.json: at /robot: expected a robot "
+                  "model file (%s), found no such file" % os.path.join(d, "no_such_model.json")),
+                 ({"vehicle": "no_such_vehicle.json"}, "scenario.json: at /vehicle: expected a "
+                  "vehicle file (%s), found no such file" % os.path.join(d, "no_such_vehicle.json")),
+                 ({"robots": [{"x_m": 0.5, "y_m": 0.5, "vehicle": "gone.json"}],
+                   "generate": {"robots": 0, "boxes": 0, "lights": 0}},
+                  "at /robots/0/vehicle: expected a vehicle file"),
+                 ({"robot": None, "vehicle": "vehicle.json"},
+                  "vehicle.json: at /robot: expected a robot model file (%s)" %
+                  os.path.join(d, "no_model.json"))]
+        for change, message in cases:
+            doc = dict(base, **change)
+            doc = {k: v for k, v in doc.items() if v is not None}
+            scenario = os.path.join(d, "scenario.json")
+            with open(scenario, "w") as f:
+                json.dump(doc, f)
+            r = run([opts.vehicles, "validate", scenario], timeout=30)
+            expect(r.returncode == 1 and message in r.stderr,
+                   "%s: exit %d, %s" % (change, r.returncode, r.stderr))
         world = os.path.join(opts.source, "configs", "mobbing", "world.json")
         r = run([opts.vehicles, "view", "--trace", fifo, "--world", world], timeout=30)
         expect(r.returncode == 1 and "a trace file (JSON Lines) (a regular file)" in r.stderr,

@@ -30,11 +30,13 @@ inline constexpr int kMaxThreads = 256;
 
 struct RobotSpec {
   Pose pose;
-  std::string model;     // robot model file (absolute or relative to the working directory)
-  Json model_json;       // an inline robot model (null when from a file)
-  std::string model_at;  // JSON pointer of the inline model in the scenario file (for errors)
-  std::string vehicle;   // vehicle or controller file; "" when vehicle_json is used
-  Json vehicle_json;     // an inline vehicle/controller document (null when from a file)
+  std::string model;       // robot model file (absolute or relative to the working directory)
+  Json model_json;         // an inline robot model (null when from a file)
+  std::string model_at;    // JSON pointer in the scenario file of the inline model, or of the key
+                           // that names the model's file (for errors)
+  std::string vehicle;     // vehicle or controller file; "" when vehicle_json is used
+  Json vehicle_json;       // an inline vehicle/controller document (null when from a file)
+  std::string vehicle_at;  // JSON pointer in the scenario file of the key naming the vehicle file
 };
 
 // What the generator places, after the scenario's explicit objects.
