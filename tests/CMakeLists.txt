@@ -41,8 +41,10 @@ target_link_libraries(dump_malformed PRIVATE nlohmann_json::nlohmann_json vehicl
 add_subdirectory(cli)
 # The replay page in a real browser: once, in the release build (the page does not depend on the
 # sanitizers; the ASan build checks `vehicles view` itself through tests/cli).
+# Sweeps on a real scheduler (Slurm, GNU parallel): once too, in the release build.
 if(NOT VEHICLES_SANITIZE)
   add_subdirectory(browser)
+  add_subdirectory(cluster)
 endif()
 
 # The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
