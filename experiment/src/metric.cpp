@@ -103,7 +103,7 @@ class MobbingMetric : public Metric {
     MeasureValues v;
     v.scalars = {outcome,
                  switched == static_cast<int>(n) && n > 0 ? 1 : 0,
-                 n ? 100.0 * switched / static_cast<double>(n) : 0.0,
+                 n ? Json(100.0 * switched / static_cast<double>(n)) : Json(),  // (none: blank)
                  switched,
                  static_cast<long long>(n),
                  orNull(first_call),

@@ -424,8 +424,17 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
       {"runs_this_session", done},
       {"wall_s", outcome.wall_s},
       {"runs_per_s", outcome.wall_s > 0 ? static_cast<double>(done) / outcome.wall_s : 0.0}};
+  // A resume with nothing left to run keeps the manifest of the sessions that ran the runs
+  // (rewritten, it said jobs 1 and 0 runs/s); a damaged one is replaced.
+  const std::string manifest_path = (fs::path(o.out_dir) / "manifest.json").string();
+  if (done == 0 && fs::exists(manifest_path)) {
+    try {
+      manifest = Json::parse(readRegularFile(manifest_path, kMaxDocumentBytes, "a manifest"));
+    } catch (const std::exception&) {
+    }
+  }
   if (o.shard_count > 1) {
-    writeFileAtomically((fs::path(o.out_dir) / "manifest.json").string(), manifest.dump(2) + "\n");
+    writeFileAtomically(manifest_path, manifest.dump(2) + "\n");
     return outcome;
   }
   SweepOutcome final_outcome = finalize(e, entries, o.out_dir, manifest);

@@ -266,6 +266,25 @@ TEST_CASE("sweep: every record field, checked against the world run directly", "
         100.0 * unanimous / 8);
 }
 
+TEST_CASE("sweep: a group of no robots has no participation (blank, not 0)", "[sweep]") {
+  TempDir dir("empty_group");
+  Json doc = smallExperiment();
+  doc["worlds"]["count"] = 1;
+  doc["duration_s"] = 1;
+  doc["factors"][1]["levels"] = {3, 0};
+  const Experiment e = load(doc, dir / "small.json");
+  sweep(e, dir / "out", 1);
+  const CsvTable runs = readCsv(dir / "out/runs.csv");
+  const std::size_t robots = runs.column("robots"), participation = runs.column("participation");
+  int empty = 0;
+  for (const auto& row : runs.rows) {
+    if (row[robots] != "0") continue;
+    ++empty;
+    CHECK(row[participation].empty());
+  }
+  CHECK(empty == 2);
+}
+
 TEST_CASE("sweep: --jobs 1 and --jobs 2 write byte-identical files", "[sweep]") {
   TempDir dir("jobs");
   const Experiment e = load(smallExperiment(), dir / "small.json");
@@ -298,10 +317,13 @@ TEST_CASE("sweep: an interrupted sweep resumes to byte-identical files", "[sweep
     checkSameOutputs(dir / "whole", dir / "cut");
     // The torn line is gone and every run is journaled once.
     CHECK(readCsv(dir / "cut/runs.csv").rows.size() == 8);
-    // Resuming a finished sweep runs nothing and rewrites the same files.
+    // Resuming a finished sweep runs nothing and rewrites the same files, the manifest of the
+    // session that ran the runs included (it said jobs 1 and 0 runs/s).
+    const std::string manifest = read(dir / "cut/manifest.json");
     const SweepOutcome again = sweep(e, dir / "cut", 2, true);
     CHECK(again.ran == 0);
     checkSameOutputs(dir / "whole", dir / "cut");
+    CHECK(read(dir / "cut/manifest.json") == manifest);
   }
   SECTION("without --resume the folder is refused, nothing is overwritten") {
     CHECK_THROWS_WITH(sweep(e, dir / "cut", 1),
