@@ -271,8 +271,12 @@ struct Grid {
   std::vector<std::uint32_t> count;      // scratch
   std::vector<std::uint32_t> item_cell;  // scratch of fillPoints
 
-  void setup(double width_m, double height_m, double cell_m_min) {
-    cell_m = std::max(cell_m_min, 1e-3);
+  // cell_m_min: the smallest useful cell. At most about max_cells cells: in a large arena the
+  // cells grow past cell_m_min, so that the grid's memory and the time to refill it follow what
+  // it holds, not the arena's area (a 10^4 m arena asked for 2.5e9 cells of 0.2 m and failed).
+  void setup(double width_m, double height_m, double cell_m_min, std::size_t max_cells) {
+    cell_m = std::max(
+        {cell_m_min, 1e-3, std::sqrt(width_m * height_m / static_cast<double>(max_cells))});
     nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
     ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
     start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
@@ -336,6 +340,10 @@ struct Grid {
     queryIndex(x0, y0, x1, y1, [&](std::uint32_t k) { f(items[k]); });
   }
 };
+
+// The most cells a grid of `items` items gets: 4 per item, at least 1024. It binds only in
+// large, sparse arenas (0.2 m cells hold 4 per robot when there is a robot per 0.16 m^2).
+std::size_t gridCells(std::size_t items) { return std::max<std::size_t>(1024, 4 * items); }
 
 void boxBounds(const Box& b, double& x0, double& y0, double& x1, double& y1) {
   const double c = std::abs(std::cos(b.yaw_rad)), s = std::abs(std::sin(b.yaw_rad));
@@ -578,8 +586,14 @@ struct World::Impl {
   // rebuild out of it (rebuilding for each robot made adding N robots take time in N^2);
   // sense() and collide() rebuild it, and queryRobots tests the ones left out as well.
   std::size_t gridded = 0;
+  std::size_t grid_robots = 0;  // the robot count robot_grid's cells were sized for
 
   void rebuildRobotGrid() {
+    // The grid's cells follow the robot count (see Grid::setup), doubling when it is outgrown.
+    if (robots.size() > grid_robots) {
+      grid_robots = 2 * robots.size();
+      robot_grid.setup(def.width_m, def.height_m, grid_cell_m, gridCells(grid_robots));
+    }
     robot_grid.fillPoints(robots.size(), [&](std::size_t i) {
       return std::pair{robots[i].pose.x_m, robots[i].pose.y_m};
     });
@@ -1283,14 +1297,16 @@ World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
   // Boxes are static: their grid is built once, with cells about the size of the largest box.
   double cell = 0.1;
   for (const Box& b : impl_->def.boxes) cell = std::max({cell, b.size_x_m, b.size_y_m});
-  impl_->box_grid.setup(impl_->def.width_m, impl_->def.height_m, cell);
+  impl_->box_grid.setup(impl_->def.width_m, impl_->def.height_m, cell,
+                        gridCells(impl_->def.boxes.size()));
   impl_->box_grid.fill(impl_->def.boxes.size(),
                        [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
                          boxBounds(impl_->def.boxes[i], x0, y0, x1, y1);
                        });
   for (const Box& b : impl_->def.boxes) impl_->frames.push_back(frameOf(b));
   impl_->buildLightIndex();
-  impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, impl_->grid_cell_m);
+  impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, impl_->grid_cell_m,
+                          gridCells(0));
   impl_->rebuildRobotGrid();
 }
 
@@ -1380,7 +1396,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   const double cell_m = std::max(2 * s.max_radius_m, s.max_reach_m + s.max_radius_m);
   if (cell_m != s.grid_cell_m) {
     s.grid_cell_m = cell_m;
-    s.robot_grid.setup(s.def.width_m, s.def.height_m, cell_m);
+    s.robot_grid.setup(s.def.width_m, s.def.height_m, cell_m, gridCells(s.grid_robots));
     s.rebuildRobotGrid();
   }
   const std::size_t id = s.robots.size() - 1;

@@ -556,3 +556,27 @@ TEST_CASE("scenario generator: crowded worlds keep their placements and every cl
     CHECK(violations == 0);
   }
 }
+
+TEST_CASE("scenario: a large sparse arena costs what its contents do", "[scenario]") {
+  // The grids were sized by the arena's area: 10^4 m asked for 2.5e9 cells and died of
+  // std::bad_alloc; now their cells grow with the arena when it holds little.
+  for (double side_m : {1e4, 1e6}) {
+    INFO("arena " << side_m << " m");
+    Json doc = generated(5);
+    doc["arena"] = {{"width_m", side_m}, {"height_m", side_m}};
+    doc["vehicle"] =
+        Json::parse(R"({"behaviors": {"c": {"type": "cruise", "speed": 1}}, "arbiter": "c"})");
+    World world = buildWorld(scenarioFromJson(doc, kInlineFile), registry());
+    REQUIRE(world.robotCount() == 10);
+    for (int k = 0; k < 200; ++k) world.step();
+    for (std::size_t i = 0; i < world.robotCount(); ++i) {
+      const Pose& p = world.robot(static_cast<int>(i)).pose;
+      CHECK(p.x_m >= 0);
+      CHECK(p.x_m <= side_m);
+      CHECK(std::isfinite(p.yaw_rad));
+    }
+    // A ray across the empty arena meets the far wall.
+    CHECK_THAT(world.castRay(1.0, side_m / 2, 0.0, 2 * side_m, 0.01, 0.0, -1),
+               WithinAbs(side_m - 1.0, 1e-6 * side_m));
+  }
+}
