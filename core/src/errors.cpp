@@ -7,7 +7,8 @@ namespace vehicles {
 
 namespace {
 // A part of a message cut to about `limit` bytes (at a character boundary) with its full length
-// said, so that a message never grows with the user's text (a 1 MB key gave a 2 MB message).
+// said, so that a message never grows with the user's text (a 1 MB key gave a 2 MB message):
+// 240 for the file and the pointer, 1000 for what was found (which may explain at length).
 std::string shortened(const std::string& text, std::size_t limit = 240) {
   if (text.size() <= limit) return text;
   std::size_t cut = limit - 40;
@@ -20,7 +21,7 @@ std::string formatMessage(const std::string& file, const std::string& pointer,
   std::string where = file.empty() ? std::string("<inline>") : shortened(file);
   where += ": at ";
   where += pointer.empty() ? std::string("the document root") : shortened(pointer);
-  return where + ": expected " + shortened(expected, 2000) + ", found " + shortened(found);
+  return where + ": expected " + shortened(expected, 2000) + ", found " + shortened(found, 1000);
 }
 
 std::string lower(std::string s) {

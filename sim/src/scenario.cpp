@@ -282,11 +282,11 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
   try {
     const JsonPointer root;
     requireObject(document, root, "a scenario object");
-    rejectUnknownKeys(
-        document, root,
-        {"$schema", "description", "arena", "ambient_irradiance", "dt_s", "duration_s", "seed",
-         "world_seed", "threads", "robot", "vehicle", "boxes", "lights", "robots", "generate"},
-        "a scenario");
+    rejectUnknownKeys(document, root,
+                      {"$schema", "description", "arena", "ambient_irradiance", "dt_s",
+                       "duration_s", "seed", "world_seed", "threads", "memory_budget_mb", "robot",
+                       "vehicle", "boxes", "lights", "robots", "generate"},
+                      "a scenario");
     Scenario s;
     s.file = file;
     WorldDef& w = s.world;
@@ -330,6 +330,8 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
                              document, root, "world_seed", 0, 0, static_cast<long long>(kMaxSeed)))
                        : w.seed;
     w.threads = static_cast<int>(detail::integer(document, root, "threads", 1, 1, kMaxThreads));
+    s.memory_budget_mb = static_cast<std::uint64_t>(detail::integer(
+        document, root, "memory_budget_mb", kDefaultMemoryBudget_MB, 1, 1'000'000'000));
     RobotSpec base;
     if (document.contains("robot"))
       readModelRef(document["robot"], JsonPointer("/robot"), file, base);
@@ -447,6 +449,49 @@ Json loadReferenced(const std::string& path, const std::string& referrer,
 
 }  // namespace
 
+MemoryEstimate estimateMemory(const World& world) {
+  MemoryEstimate m;
+  const std::size_t n = world.robotCount();
+  const double area_m2 = world.def().width_m * world.def().height_m;
+  // A robot's state: its record, controller and readings (measured: about 4 KB for the e-puck
+  // with the mobbing controller; twice that, to be safe).
+  m.robots_bytes = 8192.0 * static_cast<double>(n);
+  // Senders in reach of a receiver: every other robot for an infinite range, else those in a
+  // disc of the range, at the world's mean density.
+  double sent_in_reach = 0.0;
+  bool unlimited_range = false;
+  for (std::size_t s = 0; s < n; ++s) {
+    const RadioModel& r = world.robot(static_cast<int>(s)).model->radio;
+    if (!r.enabled) continue;
+    unlimited_range = unlimited_range || r.range_m < 0;
+    sent_in_reach += r.range_m < 0 ? 1.0 : std::min(1.0, 3.14159 * r.range_m * r.range_m / area_m2);
+  }
+  bool unbuffered = false;
+  for (std::size_t r = 0; r < n; ++r) {
+    const RadioModel& radio = world.robot(static_cast<int>(r)).model->radio;
+    if (!radio.enabled) continue;
+    unbuffered = unbuffered || radio.buffer_size < 0;
+    const double heard = std::max(0.0, sent_in_reach - 1.0);  // (never itself)
+    m.deliveries_per_tick +=
+        radio.buffer_size < 0 ? heard : std::min(heard, static_cast<double>(radio.buffer_size));
+  }
+  // Each delivery is an inbox message and a "received" event, with their payload strings.
+  m.radio_bytes = m.deliveries_per_tick * static_cast<double>(sizeof(Message) + sizeof(Event) + 64);
+  std::ostringstream cause;
+  cause.precision(3);
+  if (m.radio_bytes > m.robots_bytes) {
+    cause << "the radio: up to " << m.deliveries_per_tick << " messages delivered a tick (" << n
+          << " robots, each assumed to send one a tick"
+          << (unlimited_range ? ", some of infinite range" : "") << "); bound them with the robot "
+          << "model's radio \"buffer_size\" (messages kept per receiver and tick"
+          << (unbuffered ? "; now unlimited" : "") << ") or a finite \"range_m\"";
+  } else {
+    cause << n << " robots of about 8 KB each";
+  }
+  m.cause = cause.str();
+  return m;
+}
+
 World buildWorld(const Scenario& scenario, const Registry& registry) {
   World world(scenario.world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;
@@ -516,6 +561,21 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       throw ConfigError(scenario.file, where, "a robot that fits its world", e.what());
     }
   }
+  // Refused before it runs, rather than failing with std::bad_alloc after minutes.
+  const MemoryEstimate m = estimateMemory(world);
+  const double budget = static_cast<double>(scenario.memory_budget_mb) * 1048576.0;
+  if (m.total() > budget) {
+    std::ostringstream found;
+    found.precision(3);
+    const double gib = m.total() / 1073741824.0;
+    found << "a world estimated at " << (gib >= 1024 ? gib / 1024 : gib)
+          << (gib >= 1024 ? " TiB" : " GiB") << " in a tick, mostly " << m.cause
+          << "; or raise \"memory_budget_mb\"";
+    throw ConfigError(scenario.file, "",
+                      "a world within its memory budget of " +
+                          std::to_string(scenario.memory_budget_mb) + " MB (\"memory_budget_mb\")",
+                      found.str());
+  }
   return world;
 }
 
@@ -560,6 +620,7 @@ Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
           {"seed", w.seed},
           {"world_seed", s.world_seed},
           {"threads", w.threads},
+          {"memory_budget_mb", s.memory_budget_mb},
           {"boxes", boxes},
           {"lights", lights},
           {"robots", robots}};
@@ -593,45 +654,47 @@ Json scenarioSchema() {
                           {{"$ref", "#/definitions/controller"}}}}};
   const Json count = {{"type", "integer"}, {"minimum", 0}};
   const Json model = {{"anyOf", {{{"type", "string"}}, {{"$ref", "#/definitions/robot_model"}}}}};
-  return object({{"$schema", doc},
-                 {"description", doc},
-                 {"arena", object({{"width_m", positive},
-                                   {"height_m", positive},
-                                   {"wall_height_m", nonneg},
-                                   {"doc", doc}},
-                                  Json::array())},
-                 {"ambient_irradiance", nonneg},
-                 {"dt_s", positive},
-                 {"duration_s", nonneg},
-                 {"seed", count},
-                 {"threads", {{"type", "integer"}, {"minimum", 1}}},
-                 {"world_seed", count},
-                 {"robot", model},
-                 {"vehicle", vehicle},
-                 {"boxes", {{"type", "array"}, {"items", object(box_props, {"x_m", "y_m"})}}},
-                 {"lights", {{"type", "array"}, {"items", object(light_props, {"x_m", "y_m"})}}},
-                 {"robots",
-                  {{"type", "array"},
-                   {"items", object({{"x_m", number},
-                                     {"y_m", number},
-                                     {"yaw_rad", number},
-                                     {"world_seed", count},
-                                     {"robot", model},
-                                     {"vehicle", vehicle},
-                                     {"doc", doc}},
-                                    {"x_m", "y_m"})}}},
-                 {"generate", object({{"robots", count},
-                                      {"boxes", count},
-                                      {"lights", count},
-                                      {"clearance_m", nonneg},
-                                      {"wall_clearance_m", nonneg},
-                                      {"random_box_yaw", {{"type", "boolean"}}},
-                                      {"robot_radius_m", positive},
-                                      {"box", object(box_props, Json::array())},
-                                      {"light", object(light_props, Json::array())},
-                                      {"doc", doc}},
-                                     Json::array())}},
-                Json::array({"arena"}));
+  return object(
+      {{"$schema", doc},
+       {"description", doc},
+       {"arena", object({{"width_m", positive},
+                         {"height_m", positive},
+                         {"wall_height_m", nonneg},
+                         {"doc", doc}},
+                        Json::array())},
+       {"ambient_irradiance", nonneg},
+       {"dt_s", positive},
+       {"duration_s", nonneg},
+       {"seed", count},
+       {"threads", {{"type", "integer"}, {"minimum", 1}}},
+       {"memory_budget_mb", {{"type", "integer"}, {"minimum", 1}, {"maximum", 1'000'000'000}}},
+       {"world_seed", count},
+       {"robot", model},
+       {"vehicle", vehicle},
+       {"boxes", {{"type", "array"}, {"items", object(box_props, {"x_m", "y_m"})}}},
+       {"lights", {{"type", "array"}, {"items", object(light_props, {"x_m", "y_m"})}}},
+       {"robots",
+        {{"type", "array"},
+         {"items", object({{"x_m", number},
+                           {"y_m", number},
+                           {"yaw_rad", number},
+                           {"world_seed", count},
+                           {"robot", model},
+                           {"vehicle", vehicle},
+                           {"doc", doc}},
+                          {"x_m", "y_m"})}}},
+       {"generate", object({{"robots", count},
+                            {"boxes", count},
+                            {"lights", count},
+                            {"clearance_m", nonneg},
+                            {"wall_clearance_m", nonneg},
+                            {"random_box_yaw", {{"type", "boolean"}}},
+                            {"robot_radius_m", positive},
+                            {"box", object(box_props, Json::array())},
+                            {"light", object(light_props, Json::array())},
+                            {"doc", doc}},
+                           Json::array())}},
+      Json::array({"arena"}));
 }
 
 }  // namespace vehicles::sim

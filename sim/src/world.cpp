@@ -5,6 +5,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -714,7 +715,12 @@ struct World::Impl {
                          });
         std::sort(in_reach.begin(), in_reach.end());
       }
+      const std::size_t buffer = rr.buffer_size >= 0 ? static_cast<std::size_t>(rr.buffer_size)
+                                                     : std::numeric_limits<std::size_t>::max();
       for (int s : by_grid ? in_reach : senders) {
+        // A full receive buffer takes no more (the later senders' loss draws would decide only
+        // messages it drops): the work stays in the buffer's size, not in the senders'.
+        if (rx.percept.inbox.size() >= buffer) break;
         if (s == static_cast<int>(r)) continue;  // never hears itself
         const RobotState& tx = robots[s];
         const RadioModel& tr = tx.model->radio;
@@ -736,11 +742,9 @@ struct World::Impl {
         for (const auto& m : tx.outbox) {
           if (rr.channel != -1 && m.channel != rr.channel) continue;
           if (tr.loss_probability > 0 && loss.uniform() < tr.loss_probability) continue;
-          if (rr.buffer_size >= 0 &&
-              rx.percept.inbox.size() >= static_cast<std::size_t>(rr.buffer_size)) {
-            continue;
-          }
-          rx.percept.inbox.emplace_back(m.channel, m.payload, s, d);
+          if (rx.percept.inbox.size() >= buffer) continue;
+          // (braced: clang 14 has no parenthesized aggregate initialization for emplace_back)
+          rx.percept.inbox.push_back(Message{m.channel, m.payload, s, d});
           inboxes_filled = true;
           Event& e = appendEvent(events, Event::Kind::Received, tick, time_s(), int(r), s);
           e.channel = m.channel;

@@ -580,3 +580,45 @@ TEST_CASE("scenario: a large sparse arena costs what its contents do", "[scenari
                WithinAbs(side_m - 1.0, 1e-6 * side_m));
   }
 }
+
+TEST_CASE("scenario: a world past its memory budget is refused before it runs", "[scenario]") {
+  // 100,000 mobbing robots of infinite range validated, then failed after 22 s and 6 GB with
+  // std::bad_alloc. The same shape, smaller, with a smaller budget: 1500 robots that may each
+  // hear 1499 messages a tick.
+  Json doc = generated(2);
+  doc["arena"] = {{"width_m", 20.0}, {"height_m", 20.0}};
+  doc["generate"]["robots"] = 1500;
+  doc["memory_budget_mb"] = 64;
+  Json model = loadJsonFile(kEpuck);
+  model["radio"]["range_m"] = -1;
+  model["radio"]["buffer_size"] = -1;
+  doc["robot"] = model;
+  const auto error = [&](const Json& d) -> std::string {
+    try {
+      buildWorld(scenarioFromJson(d, kInlineFile), registry());
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string refused = error(doc);
+  CHECK_THAT(refused, Catch::Contains("inline_test.json") &&
+                          Catch::Contains("memory budget of 64 MB (\"memory_budget_mb\")") &&
+                          Catch::Contains("the radio: up to 2.25e+06 messages delivered a tick") &&
+                          Catch::Contains("\"buffer_size\"") && Catch::Contains("\"range_m\""));
+  // Each knob the message names brings it within the budget.
+  Json buffered = doc;
+  buffered["robot"]["radio"]["buffer_size"] = 16;
+  CHECK(error(buffered).empty());
+  Json near = doc;
+  near["robot"]["radio"]["range_m"] = 0.5;
+  CHECK(error(near).empty());
+  Json larger = doc;
+  larger["memory_budget_mb"] = 8192;
+  CHECK(error(larger).empty());
+  // The estimate itself: robots, and deliveries bounded by the buffer.
+  const World world = buildWorld(scenarioFromJson(buffered, kInlineFile), registry());
+  const MemoryEstimate m = estimateMemory(world);
+  CHECK(m.deliveries_per_tick == 1500.0 * 16);
+  CHECK(m.robots_bytes == 1500.0 * 8192);
+}

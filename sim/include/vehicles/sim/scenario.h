@@ -51,9 +51,14 @@ struct GeneratorDef {
   Light light;  // generated lights copy this (position drawn)
 };
 
+// The memory a world may take by default, MB ("memory_budget_mb" in a scenario; see
+// estimateMemory).
+inline constexpr std::uint64_t kDefaultMemoryBudget_MB = 4096;
+
 struct Scenario {
   std::string file;  // where it was loaded from ("" inline)
   WorldDef world;
+  std::uint64_t memory_budget_mb = kDefaultMemoryBudget_MB;  // buildWorld refuses more
   // Seeds the generator ("world_seed" in the file; the run's seed when absent), so that runs
   // with different noise seeds can share one world.
   std::uint64_t world_seed = 0;
@@ -78,7 +83,20 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
               std::vector<RobotSpec>& robots, const RobotSpec& robot_template,
               double robot_radius_m);
 
-// Builds the world: loads every robot model and vehicle once (cached by path).
+// What a world will hold at most in one tick, estimated before it runs: its robots' state and
+// the radio's deliveries (assuming every robot sends one message a tick; each receiver hears
+// every sender in range, up to its receive buffer).
+struct MemoryEstimate {
+  double robots_bytes = 0.0;
+  double deliveries_per_tick = 0.0;
+  double radio_bytes = 0.0;  // a tick's inboxes and received-message events
+  double total() const { return robots_bytes + radio_bytes; }
+  std::string cause;  // what dominates, with the knobs that bound it
+};
+MemoryEstimate estimateMemory(const World& world);
+
+// Builds the world: loads every robot model and vehicle once (cached by path). Throws
+// ConfigError naming the scenario when the world's estimated memory exceeds its budget.
 World buildWorld(const Scenario& scenario, const Registry& registry);
 
 // The scenario with every object explicit (no generator), doubles written exactly; loading it
