@@ -110,7 +110,7 @@ int analyze(const AnalyzeOptions& options, std::ostream& out, std::ostream& err)
     err << "vehicles analyze: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    err << e.what() << "\n";
+    err << errorText(e) << "\n";
     return 1;
   }
 }
@@ -149,7 +149,7 @@ int plot(const PlotOptions& options, std::ostream& out, std::ostream& err) {
     err << "vehicles plot: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    err << e.what() << "\n";
+    err << errorText(e) << "\n";
     return 1;
   }
 }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <new>
 #include <ostream>
 #include <set>
 
@@ -39,6 +40,13 @@ std::optional<double> parseFinite(std::string_view text) {
   const auto [stop, error] = std::from_chars(text.data(), end, value);
   if (error != std::errc() || stop != end || !std::isfinite(value)) return std::nullopt;
   return value;
+}
+
+const char* errorText(const std::exception& error) {
+  if (dynamic_cast<const std::bad_alloc*>(&error) == nullptr) return error.what();
+  return "out of memory (std::bad_alloc): this machine could not give what the world or sweep "
+         "needs; lower the robots, the radio traffic (a robot model's radio \"buffer_size\"), "
+         "--jobs, or the scenario's \"memory_budget_mb\" so that it is refused beforehand";
 }
 
 namespace {
@@ -123,6 +131,9 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
       out << file << ": ok (" << kind << ")\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";
+      code = 1;
+    } catch (const std::exception& e) {
+      err << file << ": " << errorText(e) << "\n";
       code = 1;
     }
   }
@@ -314,7 +325,7 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
     err << "error: " << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << errorText(e) << "\n";
     return 1;
   }
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -24,6 +25,11 @@ namespace vehicles::cli {
 // parseFinite takes a finite decimal number (no "nan", no "inf").
 std::optional<std::uint64_t> parseUnsigned(std::string_view text);
 std::optional<double> parseFinite(std::string_view text);
+
+// The text of an error for the user: what() of most, and for an allocation failure what ran
+// out and what to do (alone, "std::bad_alloc" says neither). It allocates nothing: out of
+// memory, a message made of new strings could fail in the handler and end the process.
+const char* errorText(const std::exception& error);
 
 // A file given on the command line, named by its option ("--trace") or argument ("SCENARIO").
 struct NamedPath {

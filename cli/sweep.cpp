@@ -103,7 +103,7 @@ int sweep(const Registry& registry, const SweepCommand& command, std::ostream& o
   } catch (const ConfigError& ex) {
     err << ex.what() << "\n";
   } catch (const std::exception& ex) {
-    err << (command.compare ? "vehicles compare: " : "vehicles sweep: ") << ex.what() << "\n";
+    err << (command.compare ? "vehicles compare: " : "vehicles sweep: ") << errorText(ex) << "\n";
   }
   return 1;
 }
@@ -121,7 +121,7 @@ int merge(const Registry& registry, const MergeCommand& command, std::ostream& o
   } catch (const ConfigError& ex) {
     err << ex.what() << "\n";
   } catch (const std::exception& ex) {
-    err << "vehicles merge: " << ex.what() << "\n";
+    err << "vehicles merge: " << errorText(ex) << "\n";
   }
   return 1;
 }

@@ -237,7 +237,7 @@ int view(const Registry& registry, const ViewOptions& options, std::ostream& out
     err << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << errorText(e) << "\n";
     return 1;
   }
 }
@@ -311,7 +311,7 @@ int snapshot(const Registry& registry, const SnapshotOptions& o, std::ostream& o
     err << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << errorText(e) << "\n";
     return 1;
   }
 }

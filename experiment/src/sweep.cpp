@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <new>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -391,8 +392,20 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
           ++done;
           progress_line.update(outcome.recorded + done);
         } catch (...) {
+          // Out of memory, said with its run and what to do (alone, "std::bad_alloc" said
+          // neither); the runs in flight are journaled first, as for any error.
+          std::exception_ptr caught = std::current_exception();
+          try {
+            std::rethrow_exception(caught);
+          } catch (const std::bad_alloc&) {
+            caught = std::make_exception_ptr(std::runtime_error(
+                "run " + std::to_string(todo[k]) + ": out of memory (std::bad_alloc) with " +
+                std::to_string(jobs) + " runs at once: lower --jobs, or the world's robots or " +
+                "radio traffic (see \"memory_budget_mb\" in the scenario)"));
+          } catch (...) {
+          }
           std::lock_guard<std::mutex> lock(mutex);
-          if (!error) error = std::current_exception();
+          if (!error) error = caught;
           failed = true;
           return;
         }

@@ -12,6 +12,13 @@ foreach(name validate_configs validate_errors list decide decide_errors run_opti
   set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)
 endforeach()
 
+# Out of memory: the check limits the address space, which the sanitizers' shadow memory
+# cannot live with, so it runs in the release build only.
+if(NOT VEHICLES_SANITIZE)
+  add_test(NAME "cli: out_of_memory" COMMAND ${check} out_of_memory)
+  set_tests_properties("cli: out_of_memory" PROPERTIES LABELS cli)
+endif()
+
 # `vehicles analyze` and `vehicles plot` end to end (standard library only).
 set(check_stats ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_stats.py
     --vehicles $<TARGET_FILE:vehicles_cli> --source ${PROJECT_SOURCE_DIR})

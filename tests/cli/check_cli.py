@@ -336,6 +336,41 @@ def check_inputs_special(opts):
                "view --trace FIFO: " + r.stderr)
 
 
+def check_out_of_memory(opts):
+    """An allocation failure ends in a clear error naming what to do, never an abort (validate
+    of a large world died of an uncaught std::bad_alloc, status 134; run said only "error:
+    std::bad_alloc"). The process is given less address space than the world needs. (Not run
+    under the sanitizers, whose shadow memory needs more address space than any such limit.)"""
+    import resource
+
+    with open(os.path.join(opts.source, "configs", "mobbing", "world.json")) as f:
+        doc = json.load(f)
+    with open(os.path.join(opts.source, "configs", "robots", "epuck.json")) as f:
+        model = json.load(f)
+    model["radio"]["buffer_size"] = 16
+    doc.update({"arena": {"width_m": 80, "height_m": 80}, "robot": "model.json",
+                "vehicle": os.path.join(opts.source, "configs", "mobbing", "controller.json")})
+    doc["generate"]["robots"] = 20000
+    with tempfile.TemporaryDirectory() as d:
+        scenario = os.path.join(d, "crowd.json")
+        with open(scenario, "w") as f:
+            json.dump(doc, f)
+        with open(os.path.join(d, "model.json"), "w") as f:
+            json.dump(model, f)
+
+        def limited():
+            resource.setrlimit(resource.RLIMIT_AS, (120 << 20, 120 << 20))
+
+        for args in (["validate", scenario], ["run", scenario, "--duration", "0.1"]):
+            r = subprocess.run([opts.vehicles, *args], capture_output=True, text=True,
+                               preexec_fn=limited, timeout=120)
+            expect(r.returncode == 1 and "out of memory (std::bad_alloc)" in r.stderr and
+                   "memory_budget_mb" in r.stderr,
+                   "%s: exit %d, %s" % (args[0], r.returncode, r.stderr[-400:]))
+        r = run([opts.vehicles, "validate", scenario], timeout=120)
+        expect(r.returncode == 0, "without the limit the world fits: " + r.stderr)
+
+
 def check_schema_valid(opts):
     validator(opts)
 
