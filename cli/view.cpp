@@ -224,14 +224,14 @@ int viewOrThrow(const Registry& registry, const ViewOptions& o, std::ostream& ou
   return 0;
 }
 
-}  // namespace
-
-int view(const Registry& registry, const ViewOptions& options, std::ostream& out,
-         std::ostream& err) {
+// Runs a command's body, turning its errors into messages and exit codes: 2 for a usage error
+// (prefixed by the command), 1 for bad input or a failure.
+template <class Body>
+int reported(const char* command, std::ostream& err, Body body) {
   try {
-    return viewOrThrow(registry, options, out, err);
+    return body();
   } catch (const Usage& e) {
-    err << "vehicles view: " << e.what() << "\n";
+    err << command << ": " << e.what() << "\n";
     return 2;
   } catch (const ConfigError& e) {
     err << e.what() << "\n";
@@ -242,78 +242,79 @@ int view(const Registry& registry, const ViewOptions& options, std::ostream& out
   }
 }
 
-int snapshot(const Registry& registry, const SnapshotOptions& o, std::ostream& out,
-             std::ostream& err) {
-  try {
-    const std::string out_file = o.out.empty() ? stem(o.input) + ".svg" : o.out;
-    const Json document = loadJsonFile(o.input);
-    const bool is_experiment = experiment::isExperiment(document);
-    if (is_experiment != o.run_id.has_value()) {
-      throw Usage(is_experiment ? o.input + " is an experiment: give --run ID"
-                                : "--run is for an experiment; " + o.input + " is not one");
-    }
-    std::optional<experiment::Experiment> e;
-    std::optional<sim::Scenario> scenario;
-    std::vector<NamedPath> inputs = {{"the input", o.input}};
-    if (is_experiment) {
-      if (o.seed) throw Usage("--seed is for a scenario; an experiment's runs have theirs");
-      e = experiment::loadExperiment(o.input, registry);
-      if (*o.run_id >= e->runCount()) {
-        throw Usage(fmt::format("--run: expected a run id in [0, {}], found {}", e->runCount() - 1,
-                                *o.run_id));
-      }
-      scenario = sim::scenarioFromJson(
-          experiment::runScenario(*e, experiment::runSpec(*e, *o.run_id)), e->scenario_file);
-    } else {
-      scenario = sim::loadScenario(o.input, o.seed);
-      inputs = scenarioInputs(o.input, *scenario);
-    }
-    const double dt_s = scenario->world.dt_s;
-    const std::uint64_t at = stepsOf(o.at_s, dt_s);
-    const std::uint64_t from = stepsOf(o.trail_from_s.value_or(0.0), dt_s);
-    const std::uint64_t steps = stepsOf(scenario->duration_s, dt_s);
-    if (at < 1 || (is_experiment && at > steps)) {
-      throw Usage(fmt::format(
-          "--at: expected a time of at least one step ({:g} s){}, found {:g}", dt_s,
-          is_experiment
-              ? fmt::format(" and at most the run's {:g} s", static_cast<double>(steps) * dt_s)
-              : std::string(),
-          o.at_s));
-    }
-    if (from > at) {
-      throw Usage(fmt::format("--trail-from: expected a time at most --at ({:g} s), found {:g}",
-                              o.at_s, *o.trail_from_s));
-    }
-    if (const std::string c = sameFileConflict({{"--out", out_file}}, inputs); !c.empty()) {
-      throw Usage(c);
-    }
-    std::optional<viewer::Replay> replay;
-    if (is_experiment) {
-      replay.emplace(std::move(recordRun(registry, *e, *o.run_id, 1).replay));
-    } else {
-      scenario->duration_s = static_cast<double>(at) * dt_s;
-      if (o.threads > 0) scenario->world.threads = o.threads;
-      replay.emplace(recordScenario(registry, *scenario, 1, o.progress, err));
-    }
-    // Frame k holds the state after step k + 1.
-    viewer::SnapshotDef def;
-    def.frame = at - 1;
-    def.trail_from = from > 0 ? from - 1 : 0;
-    def.title = o.title;
-    writeOutput(
-        out_file, viewer::snapshotSvg(*replay, def), out, err,
-        fmt::format("{} robots at {:g} s", replay->robots(), static_cast<double>(at) * dt_s));
-    return 0;
-  } catch (const Usage& e) {
-    err << "vehicles snapshot: " << e.what() << "\n";
-    return 2;
-  } catch (const ConfigError& e) {
-    err << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    err << "error: " << errorText(e) << "\n";
-    return 1;
+int snapshotOrThrow(const Registry& registry, const SnapshotOptions& o, std::ostream& out,
+                    std::ostream& err) {
+  const std::string out_file = o.out.empty() ? stem(o.input) + ".svg" : o.out;
+  const Json document = loadJsonFile(o.input);
+  const bool is_experiment = experiment::isExperiment(document);
+  if (is_experiment != o.run_id.has_value()) {
+    throw Usage(is_experiment ? o.input + " is an experiment: give --run ID"
+                              : "--run is for an experiment; " + o.input + " is not one");
   }
+  std::optional<experiment::Experiment> e;
+  std::optional<sim::Scenario> scenario;
+  std::vector<NamedPath> inputs = {{"the input", o.input}};
+  if (is_experiment) {
+    if (o.seed) throw Usage("--seed is for a scenario; an experiment's runs have theirs");
+    e = experiment::loadExperiment(o.input, registry);
+    if (*o.run_id >= e->runCount()) {
+      throw Usage(fmt::format("--run: expected a run id in [0, {}], found {}", e->runCount() - 1,
+                              *o.run_id));
+    }
+    scenario = sim::scenarioFromJson(
+        experiment::runScenario(*e, experiment::runSpec(*e, *o.run_id)), e->scenario_file);
+  } else {
+    scenario = sim::loadScenario(o.input, o.seed);
+    inputs = scenarioInputs(o.input, *scenario);
+  }
+  const double dt_s = scenario->world.dt_s;
+  const std::uint64_t at = stepsOf(o.at_s, dt_s);
+  const std::uint64_t from = stepsOf(o.trail_from_s.value_or(0.0), dt_s);
+  const std::uint64_t steps = stepsOf(scenario->duration_s, dt_s);
+  if (at < 1 || (is_experiment && at > steps)) {
+    throw Usage(fmt::format(
+        "--at: expected a time of at least one step ({:g} s){}, found {:g}", dt_s,
+        is_experiment
+            ? fmt::format(" and at most the run's {:g} s", static_cast<double>(steps) * dt_s)
+            : std::string(),
+        o.at_s));
+  }
+  if (from > at) {
+    throw Usage(fmt::format("--trail-from: expected a time at most --at ({:g} s), found {:g}",
+                            o.at_s, *o.trail_from_s));
+  }
+  if (const std::string c = sameFileConflict({{"--out", out_file}}, inputs); !c.empty()) {
+    throw Usage(c);
+  }
+  std::optional<viewer::Replay> replay;
+  if (is_experiment) {
+    replay.emplace(std::move(recordRun(registry, *e, *o.run_id, 1).replay));
+  } else {
+    scenario->duration_s = static_cast<double>(at) * dt_s;
+    if (o.threads > 0) scenario->world.threads = o.threads;
+    replay.emplace(recordScenario(registry, *scenario, 1, o.progress, err));
+  }
+  // Frame k holds the state after step k + 1.
+  viewer::SnapshotDef def;
+  def.frame = at - 1;
+  def.trail_from = from > 0 ? from - 1 : 0;
+  def.title = o.title;
+  writeOutput(out_file, viewer::snapshotSvg(*replay, def), out, err,
+              fmt::format("{} robots at {:g} s", replay->robots(), static_cast<double>(at) * dt_s));
+  return 0;
+}
+
+}  // namespace
+
+int view(const Registry& registry, const ViewOptions& options, std::ostream& out,
+         std::ostream& err) {
+  return reported("vehicles view", err, [&] { return viewOrThrow(registry, options, out, err); });
+}
+
+int snapshot(const Registry& registry, const SnapshotOptions& options, std::ostream& out,
+             std::ostream& err) {
+  return reported("vehicles snapshot", err,
+                  [&] { return snapshotOrThrow(registry, options, out, err); });
 }
 
 }  // namespace vehicles::cli

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "vehicles/core/xml.h"
+
 namespace vehicles::viewer {
 
 namespace {
@@ -37,33 +39,6 @@ std::string hatch(const char* id, double step, double line) {
       "fill=\"#d9d9d9\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"{1:.6f}\" stroke=\"#555\" "
       "stroke-width=\"{2:.6f}\"/></pattern>\n",
       id, step, line);
-}
-
-// XML text with the five special characters escaped.
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 // The longest of 1, 2 and 5 times a power of ten that fits in `at_most`.
@@ -102,7 +77,7 @@ std::string snapshotSvg(const Replay& replay, const SnapshotDef& def) {
       width, height, hatch("hatch", 6.0 / scale, 1.5 / scale), hatch("hatch-px", 6.0, 1.5));
   if (!def.title.empty()) {
     svg += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"15\" font-weight=\"bold\">{}</text>\n",
-                       margin, margin + 6, escaped(def.title));
+                       margin, margin + 6, escapeXml(def.title));
   }
   // The world, in metres with y up.
   svg +=
@@ -176,7 +151,7 @@ std::string snapshotSvg(const Replay& replay, const SnapshotDef& def) {
         "vector-effect=\"non-scaling-stroke\"/>\n"
         "<line class=\"heading\" x1=\"{:.5f}\" y1=\"{:.5f}\" x2=\"{:.5f}\" y2=\"{:.5f}\" "
         "stroke=\"#000\" stroke-width=\"1.6\" vector-effect=\"non-scaling-stroke\"/>\n",
-        r, escaped(state), p.x_m, p.y_m, radius, fill(s), p.x_m, p.y_m,
+        r, escapeXml(state), p.x_m, p.y_m, radius, fill(s), p.x_m, p.y_m,
         p.x_m + radius * std::cos(p.yaw_rad), p.y_m + radius * std::sin(p.yaw_rad));
   }
   svg += "</g>\n";
@@ -214,7 +189,7 @@ std::string snapshotSvg(const Replay& replay, const SnapshotDef& def) {
         "stroke-width=\"1.6\" stroke-dasharray=\"{}\"/>"
         "<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
         legend_x + 7, y - 4, fill(s), legend_x + 20, y - 4, legend_x + 44, y - 4, fill(s), dash(s),
-        legend_x + 52, y, states[k].empty() ? "(no state machine)" : escaped(states[k]));
+        legend_x + 52, y, states[k].empty() ? "(no state machine)" : escapeXml(states[k]));
   }
   y += 30;
   svg += fmt::format(

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicles/core/xml.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/files.h"
 #include "vehicles/experiment/stats.h"
@@ -78,7 +79,7 @@ std::string figureFileName(const InteractionPlotSpec& spec);
 std::vector<std::string> writeFigures(const CsvTable& runs, const FigureSet& set,
                                       const std::string& dir);
 
-// Text made safe for SVG/XML content and attribute values (& < > " ' escaped).
-std::string escapeXml(const std::string& text);
+// (escapeXml: vehicles/core/xml.h)
+using vehicles::escapeXml;
 
 }  // namespace vehicles::experiment
