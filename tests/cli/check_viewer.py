@@ -15,23 +15,10 @@ import os
 import pty
 import struct
 import subprocess
-import sys
 import tempfile
 import xml.etree.ElementTree as ET
 
-
-def run(args, **kw):
-    return subprocess.run(args, capture_output=True, text=True, **kw)
-
-
-def fail(message):
-    print("FAIL:", message)
-    sys.exit(1)
-
-
-def expect(condition, message):
-    if not condition:
-        fail(message)
+from check_cli import expect, run  # (the CLI checks' helpers, beside this file)
 
 
 def ok(r, what):
