@@ -221,6 +221,21 @@ class StateMachine : public Arbiter {
         initial_(initial),
         current_(initial) {}
 
+  // In a tick at most one transition fires, then the (new) state's "while" rules run.
+  std::size_t messagesPerTick() const override {
+    const auto whileSends = [&](std::size_t s) {
+      std::size_t n = 0;
+      for (const Rule& r : states_[s].rules) n += r.actions.send.size();
+      return n;
+    };
+    std::size_t most = 0;
+    for (std::size_t s = 0; s < states_.size(); ++s) most = std::max(most, whileSends(s));
+    for (const Transition& t : transitions_) {
+      most = std::max(most, t.actions.send.size() + whileSends(t.to));
+    }
+    return most;
+  }
+
   void arbitrate(TickContext& ctx, Arbitration& out) override {
     const Percept& p = ctx.percept();
     if (!entered_) {

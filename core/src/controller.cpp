@@ -492,6 +492,14 @@ std::vector<std::string> Controller::sensorGroups() const {
   return {groups.begin(), groups.end()};
 }
 
+std::size_t Controller::messagesPerTick() const {
+  std::size_t most = 0;
+  for (const auto& node : impl_->nodes) {
+    if (node.arbiter) most += node.arbiter->messagesPerTick();
+  }
+  return most;
+}
+
 std::vector<std::string> Controller::nodeNames() const {
   std::vector<std::string> names;
   for (const auto& node : impl_->nodes) names.push_back(node.name);

@@ -342,6 +342,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
         base.vehicle_at = "/vehicle";
       } else if (v.is_object()) {
         base.vehicle_json = v;
+        base.vehicle_at = "/vehicle";
       } else {
         throw ConfigError("", "/vehicle", "a vehicle file name or an inline vehicle object",
                           describe(v));
@@ -379,6 +380,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
           if (r["vehicle"].is_object()) {
             spec.vehicle.clear();
             spec.vehicle_json = r["vehicle"];
+            spec.vehicle_at = (at / "vehicle").to_string();
           } else {
             spec.vehicle =
                 resolve(file, readString(r["vehicle"], at / "vehicle", "a vehicle file"));
@@ -456,22 +458,28 @@ MemoryEstimate estimateMemory(const World& world) {
   // A robot's state: its record, controller and readings (measured: about 4 KB for the e-puck
   // with the mobbing controller; twice that, to be safe).
   m.robots_bytes = 8192.0 * static_cast<double>(n);
-  // Senders in reach of a receiver: every other robot for an infinite range, else those in a
-  // disc of the range, at the world's mean density.
+  // Messages in reach of a receiver: every other robot's for an infinite range, else those of
+  // the robots in a disc of the range, at the world's mean density; each robot sending the most
+  // its controller may send in a tick.
   double sent_in_reach = 0.0;
+  std::size_t senders = 0;
   bool unlimited_range = false;
   for (std::size_t s = 0; s < n; ++s) {
-    const RadioModel& r = world.robot(static_cast<int>(s)).model->radio;
-    if (!r.enabled) continue;
+    const RobotState& robot = world.robot(static_cast<int>(s));
+    const RadioModel& r = robot.model->radio;
+    const auto sends = static_cast<double>(robot.controller.messagesPerTick());
+    if (!r.enabled || sends == 0) continue;
+    senders += 1;
     unlimited_range = unlimited_range || r.range_m < 0;
-    sent_in_reach += r.range_m < 0 ? 1.0 : std::min(1.0, 3.14159 * r.range_m * r.range_m / area_m2);
+    sent_in_reach +=
+        sends * (r.range_m < 0 ? 1.0 : std::min(1.0, 3.14159 * r.range_m * r.range_m / area_m2));
   }
   bool unbuffered = false;
   for (std::size_t r = 0; r < n; ++r) {
     const RadioModel& radio = world.robot(static_cast<int>(r)).model->radio;
     if (!radio.enabled) continue;
     unbuffered = unbuffered || radio.buffer_size < 0;
-    const double heard = std::max(0.0, sent_in_reach - 1.0);  // (never itself)
+    const double heard = std::max(0.0, sent_in_reach - 1.0);  // (about: never itself)
     m.deliveries_per_tick +=
         radio.buffer_size < 0 ? heard : std::min(heard, static_cast<double>(radio.buffer_size));
   }
@@ -480,8 +488,8 @@ MemoryEstimate estimateMemory(const World& world) {
   std::ostringstream cause;
   cause.precision(3);
   if (m.radio_bytes > m.robots_bytes) {
-    cause << "the radio: up to " << m.deliveries_per_tick << " messages delivered a tick (" << n
-          << " robots, each assumed to send one a tick"
+    cause << "the radio: up to " << m.deliveries_per_tick << " messages delivered a tick ("
+          << senders << " of " << n << " robots may send, as many as their controllers can"
           << (unlimited_range ? ", some of infinite range" : "") << "); bound them with the robot "
           << "model's radio \"buffer_size\" (messages kept per receiver and tick"
           << (unbuffered ? "; now unlimited" : "") << ") or a finite \"range_m\"";
@@ -536,7 +544,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
           doc["robot"].is_string()) {
         model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
         named_in = vehicle_file;
-        named_at = "/robot";
+        named_at = (spec.vehicle.empty() ? spec.vehicle_at : std::string()) + "/robot";
       }
       if (model_file.empty()) {
         throw ConfigError(scenario.file, where,
@@ -554,7 +562,15 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       }
       model = m->second;
     }
-    Controller controller = controllerFromDocument(doc, registry, vehicle_file);
+    Controller controller = [&] {
+      if (!spec.vehicle.empty()) return controllerFromDocument(doc, registry, vehicle_file);
+      try {
+        return controllerFromDocument(doc, registry, scenario.file);
+      } catch (const ConfigError& e) {
+        // Found in the scenario (top-level or per robot): point into it, as for a model.
+        throw ConfigError(scenario.file, spec.vehicle_at + e.pointer(), e.expected(), e.found());
+      }
+    }();
     try {
       world.addRobot(model, spec.pose, std::move(controller));
     } catch (const std::invalid_argument& e) {

@@ -531,3 +531,22 @@ TEST_CASE("Controller::state() lists every machine; sensorGroups() what any node
     CHECK(c.state() == "a");
   }
 }
+
+TEST_CASE("the most messages a state machine may send in a tick", "[state_machine]") {
+  // A transition fires (its sends), then the new state's while rules run (theirs); without a
+  // transition, the current state's rules. Nested machines add up.
+  Rig rig;
+  Controller c = rig.build(R"({
+    "behaviors": {"A": {"type": "mock", "left": 0.1}},
+    "arbiter": {"type": "state_machine", "initial": "a",
+      "states": {"a": {"arbiter": "A", "while": [{"send": ["x", "y"]}]},
+                 "b": {"arbiter": {"type": "state_machine", "initial": "c",
+                                   "states": {"c": {"arbiter": "A", "while": [{"send": "z"}]}}},
+                       "while": [{"send": "w"}]}},
+      "transitions": [{"from": "a", "to": "b", "when": {"received": "go"}, "send": "left"}]}})");
+  // a: 2 (x, y); a -> b: 1 (left) + 1 (w) = 2; plus the inner machine's z: 3.
+  CHECK(c.messagesPerTick() == 3);
+  CHECK(rig.build(R"({"behaviors": {"A": {"type": "mock"}}, "arbiter": "A"})").messagesPerTick() ==
+        0);
+  CHECK(loadMobbing(rig.registry).messagesPerTick() == 1);  // "must mob"; "ok" when mobbing
+}

@@ -469,6 +469,34 @@ TEST_CASE("scenario: an inline robot model works like its file and errors point 
   }
 }
 
+TEST_CASE("scenario: errors in an inline vehicle point into the scenario", "[scenario]") {
+  // (they pointed into the vehicle, "/arbiter/type", which names nothing in the scenario file)
+  Json doc = generated(2);
+  doc["vehicle"]["arbiter"] = {{"type", "cruse"}};
+  ConfigError e = scenarioError(doc.dump());
+  CHECK(e.file() == kInlineFile);
+  CHECK(e.pointer() == "/vehicle/arbiter/type");
+  CHECK_THAT(e.what(), Catch::Contains("did you mean \"cruise\""));
+
+  // A robot's own inline vehicle, and the robot model an inline vehicle names.
+  doc = generated(2);
+  doc.erase("generate");
+  doc["robots"] = Json::parse(R"([{"x_m": 0.5, "y_m": 0.4},
+    {"x_m": 0.2, "y_m": 0.2, "vehicle": {"controller": {"arbiter": "c"}}}])");
+  e = scenarioError(doc.dump());
+  CHECK(e.pointer() == "/robots/1/vehicle/controller/arbiter");
+  doc["robots"][1]["vehicle"] = Json::parse(kIdleController);
+  doc["robots"][1]["vehicle"] = {{"robot", "missing.json"},
+                                 {"controller", doc["robots"][1]["vehicle"]}};
+  doc.erase("robot");
+  e = scenarioError(doc.dump());
+  CHECK(e.pointer() == "/robots/0");  // the first robot has no model at all
+  doc["robots"].erase(0);
+  e = scenarioError(doc.dump());
+  CHECK(e.pointer() == "/robots/0/vehicle/robot");
+  CHECK_THAT(e.what(), Catch::Contains("missing.json"));
+}
+
 namespace {
 
 // FNV-1a over the bytes of the given doubles, continuing from h.
@@ -589,6 +617,7 @@ TEST_CASE("scenario: a world past its memory budget is refused before it runs", 
   doc["arena"] = {{"width_m", 20.0}, {"height_m", 20.0}};
   doc["generate"]["robots"] = 1500;
   doc["memory_budget_mb"] = 64;
+  doc["vehicle"] = kSource + "/configs/mobbing/controller.json";  // (sends a message a tick)
   Json model = loadJsonFile(kEpuck);
   model["radio"]["range_m"] = -1;
   model["radio"]["buffer_size"] = -1;
@@ -621,4 +650,10 @@ TEST_CASE("scenario: a world past its memory budget is refused before it runs", 
   const MemoryEstimate m = estimateMemory(world);
   CHECK(m.deliveries_per_tick == 1500.0 * 16);
   CHECK(m.robots_bytes == 1500.0 * 8192);
+  // Robots whose controllers send nothing deliver nothing (10,000 fear + avoid robots of
+  // infinite range were refused while every robot was assumed to send).
+  Json silent = doc;
+  silent["vehicle"] = Json::parse(kIdleController);
+  const World quiet = buildWorld(scenarioFromJson(silent, kInlineFile), registry());
+  CHECK(estimateMemory(quiet).deliveries_per_tick == 0);
 }

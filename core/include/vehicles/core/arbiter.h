@@ -107,6 +107,9 @@ class Arbiter {
   virtual std::string state() const { return {}; }
   // Sensor groups the arbiter itself reads (in conditions), not those of its inputs.
   virtual std::vector<std::string> sensorGroups() const { return {}; }
+  // The most messages the arbiter itself may send in one tick (its actions; for the world's
+  // memory estimate), not counting its inputs'.
+  virtual std::size_t messagesPerTick() const { return 0; }
 };
 
 }  // namespace vehicles

@@ -53,6 +53,8 @@ class Controller {
   std::string state() const;
   // Sensor groups any node reads, sorted.
   std::vector<std::string> sensorGroups() const;
+  // The most messages the controller may send in one tick (summed over its arbiters).
+  std::size_t messagesPerTick() const;
   // Names of all nodes: named ones first (sorted), then inline ones (named by JSON pointer) in
   // the order they were built, each arbiter before its inline inputs.
   std::vector<std::string> nodeNames() const;

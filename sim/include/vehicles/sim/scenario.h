@@ -36,7 +36,8 @@ struct RobotSpec {
                            // that names the model's file (for errors)
   std::string vehicle;     // vehicle or controller file; "" when vehicle_json is used
   Json vehicle_json;       // an inline vehicle/controller document (null when from a file)
-  std::string vehicle_at;  // JSON pointer in the scenario file of the key naming the vehicle file
+  std::string vehicle_at;  // JSON pointer in the scenario file of the inline vehicle, or of the
+                           // key naming the vehicle file (for errors)
 };
 
 // What the generator places, after the scenario's explicit objects.
@@ -84,8 +85,8 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
               double robot_radius_m);
 
 // What a world will hold at most in one tick, estimated before it runs: its robots' state and
-// the radio's deliveries (assuming every robot sends one message a tick; each receiver hears
-// every sender in range, up to its receive buffer).
+// the radio's deliveries (every robot sending the most messages its controller can send in a
+// tick, each receiver hearing every sender in range, up to its receive buffer).
 struct MemoryEstimate {
   double robots_bytes = 0.0;
   double deliveries_per_tick = 0.0;
