@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "commands.h"
+#include "vehicles/core/memory_reserve.h"
 #include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
 
@@ -40,6 +41,7 @@ constexpr std::uint64_t kMaxJobs = 4096;  // sweep --jobs
 }  // namespace
 
 int main(int argc, char** argv) {
+  vehicles::installMemoryReserve(16u << 20);
   CLI::App app{"vehicles: behaviour-based control of Braitenberg-style robots"};
   app.require_subcommand(1);
   const vehicles::Registry registry = vehicles::builtinRegistry();

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "json_read.h"
+#include "vehicles/core/memory_reserve.h"
 #include "vehicles/core/random.h"
 
 namespace vehicles::sim {
@@ -267,6 +268,7 @@ void generate(const GeneratorDef& gen, std::uint64_t seed, WorldDef& world,
                            return std::hypot(o.x_m - x, o.y_m - y) > 2 * rr + c;
                          });
       if (!clear) continue;
+      throwIfMemoryExhausted();
       RobotSpec spec = robot_template;  // (copied once placed: it holds JSON documents)
       spec.pose = pose;
       robots.push_back(std::move(spec));
@@ -388,6 +390,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
             spec.vehicle_at = (at / "vehicle").to_string();
           }
         }
+        throwIfMemoryExhausted();
         s.robots.push_back(std::move(spec));
       }
     }
@@ -506,6 +509,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
   std::vector<std::pair<const Json*, std::shared_ptr<const RobotModel>>> inline_models;
   std::map<std::string, Json> vehicles;
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
+    throwIfMemoryExhausted();  // (where unwinding is safe; see memory_reserve.h)
     const RobotSpec& spec = scenario.robots[i];
     const std::string where = (JsonPointer("/robots") / i).to_string();
     // The vehicle (a file or inline) may name its robot model; the scenario's takes precedence.

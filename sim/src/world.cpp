@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "vehicles/core/errors.h"
+#include "vehicles/core/memory_reserve.h"
 #include "vehicles/core/prefetch.h"
 #include "vehicles/core/random.h"
 
@@ -1504,6 +1505,7 @@ void World::act() {
 }
 
 void World::step() {
+  throwIfMemoryExhausted();
   sense();
   decide();
   act();

@@ -358,15 +358,23 @@ def check_out_of_memory(opts):
         with open(os.path.join(d, "model.json"), "w") as f:
             json.dump(model, f)
 
-        def limited():
-            resource.setrlimit(resource.RLIMIT_AS, (120 << 20, 120 << 20))
+        # Where the first allocation fails depends on the machine's libraries (CI aborted at
+        # 120 MB inside a JSON destructor while this machine did not), so several limits are
+        # tried: each must end in success or in the clear error, and the lowest in the error.
+        def limited(mb):
+            return lambda: resource.setrlimit(resource.RLIMIT_AS, (mb << 20, mb << 20))
 
-        for args in (["validate", scenario], ["run", scenario, "--duration", "0.1"]):
-            r = subprocess.run([opts.vehicles, *args], capture_output=True, text=True,
-                               preexec_fn=limited, timeout=120)
-            expect(r.returncode == 1 and "out of memory (std::bad_alloc)" in r.stderr and
-                   "memory_budget_mb" in r.stderr,
-                   "%s: exit %d, %s" % (args[0], r.returncode, r.stderr[-400:]))
+        for command, limits in (("validate", range(60, 260, 10)), ("run", range(60, 420, 30))):
+            args = [command, scenario] + (["--duration", "0.1"] if command == "run" else [])
+            for mb in limits:
+                r = subprocess.run([opts.vehicles, *args], capture_output=True, text=True,
+                                   preexec_fn=limited(mb), timeout=120)
+                if r.returncode == 0 and mb != limits[0]:
+                    break
+                expect(r.returncode == 1 and "out of memory (std::bad_alloc)" in r.stderr and
+                       "memory_budget_mb" in r.stderr,
+                       "%s with %d MB: exit %d, %s" % (command, mb, r.returncode,
+                                                       r.stderr[-400:]))
         r = run([opts.vehicles, "validate", scenario], timeout=120)
         expect(r.returncode == 0, "without the limit the world fits: " + r.stderr)
 
