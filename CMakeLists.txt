@@ -12,6 +12,7 @@ option(VEHICLES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(VEHICLES_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(VEHICLES_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(VEHICLES_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(VEHICLES_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, with VEHICLES_SANITIZE)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -32,6 +33,17 @@ if(VEHICLES_SANITIZE)
   target_link_options(vehicles_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# libFuzzer's coverage instrumentation, for the project's libraries (the fuzz targets' code
+# under test); the fuzz executables alone link libFuzzer (tests/fuzz/). Every other executable
+# gets the instrumentation's hooks from the sanitizer runtime, which defines them as no-ops.
+add_library(vehicles_fuzz_coverage INTERFACE)
+if(VEHICLES_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT VEHICLES_SANITIZE)
+    message(FATAL_ERROR "VEHICLES_FUZZ needs clang (libFuzzer) and VEHICLES_SANITIZE")
+  endif()
+  target_compile_options(vehicles_fuzz_coverage INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+
 # vehicles_module(NAME DEPS...): one static library per module folder, aliased vehicles::NAME.
 # Only the listed modules are linked, so the link graph enforces DESIGN.md's arrows.
 function(vehicles_module name)
@@ -41,7 +53,8 @@ function(vehicles_module name)
   set_target_properties(vehicles_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME vehicles_${name})
   target_include_directories(vehicles_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-  target_link_libraries(vehicles_${name} PUBLIC ${ARGN} PRIVATE $<BUILD_INTERFACE:vehicles_warnings>)
+  target_link_libraries(vehicles_${name} PUBLIC ${ARGN}
+                        PRIVATE $<BUILD_INTERFACE:vehicles_warnings> $<BUILD_INTERFACE:vehicles_fuzz_coverage>)
   install(TARGETS vehicles_${name} EXPORT vehiclesTargets ARCHIVE DESTINATION lib)
   install(DIRECTORY include/ DESTINATION include)
 endfunction()

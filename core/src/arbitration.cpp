@@ -33,14 +33,17 @@ void Arbitration::clear() {
 }
 
 void Arbitration::add(const std::string& behavior, double activation, double weight) {
-  // Built in place: a temporary Contribution would copy the name twice.
-  if (behavior.size() <= shortCapacity() || spare_names_.empty()) {
-    contributions.emplace_back(behavior, activation, weight);
-    return;
+  // Filled in place: a temporary Contribution would copy the name twice. (Member by member:
+  // emplace_back(behavior, ...) into an aggregate needs C++20's parenthesized aggregate
+  // initialization, which clang 14 lacks.)
+  Contribution& c = contributions.emplace_back();
+  if (behavior.size() > shortCapacity() && !spare_names_.empty()) {
+    c.behavior = std::move(spare_names_.back());
+    spare_names_.pop_back();
   }
-  contributions.emplace_back(std::move(spare_names_.back()), activation, weight);
-  spare_names_.pop_back();
-  contributions.back().behavior = behavior;
+  c.behavior = behavior;
+  c.activation = activation;
+  c.weight = weight;
 }
 
 void Arbitration::add(const Arbitration& child, double share) {
