@@ -199,6 +199,50 @@ Json runScenario(const Experiment& e, const RunSpec& run) {
   return doc;
 }
 
+namespace {
+
+// The "record" entry: {"events": "all" | "states" | "none", "details": true | false}.
+RecordSpec readRecord(const Json& value) {
+  const JsonPointer at("/record");
+  requireObject(value, at, "{\"events\": \"all\" | \"states\" | \"none\", \"details\": bool}");
+  rejectUnknownKeys(value, at, {"events", "details", "doc"}, "the record entry");
+  RecordSpec r;
+  if (value.contains("events")) {
+    const std::string events = readString(value["events"], at / "events", "a string");
+    if (events == "all") {
+      r.events = RecordSpec::Events::All;
+    } else if (events == "states") {
+      r.events = RecordSpec::Events::States;
+    } else if (events == "none") {
+      r.events = RecordSpec::Events::None;
+    } else {
+      throw ConfigError("", (at / "events").to_string(), "\"all\", \"states\" or \"none\"",
+                        "\"" + events + "\"");
+    }
+  }
+  if (value.contains("details")) {
+    if (!value["details"].is_boolean()) {
+      throw ConfigError("", (at / "details").to_string(), "true or false", value["details"].dump());
+    }
+    r.details = value["details"].get<bool>();
+  }
+  return r;
+}
+
+const char* eventsName(RecordSpec::Events events) {
+  switch (events) {
+    case RecordSpec::Events::States:
+      return "states";
+    case RecordSpec::Events::None:
+      return "none";
+    case RecordSpec::Events::All:
+      break;
+  }
+  return "all";
+}
+
+}  // namespace
+
 Experiment experimentFromJson(const Json& document, const std::string& file,
                               const Registry& registry, const MetricRegistry& metrics) {
   Experiment e;
@@ -206,10 +250,11 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
   try {
     const JsonPointer root;
     requireObject(document, root, "an experiment object");
-    rejectUnknownKeys(document, root,
-                      {"$schema", "description", "doc", "scenario", "duration_s", "worlds",
-                       "replicates", "factors", "metrics", "summary", "analysis", "compare"},
-                      "an experiment");
+    rejectUnknownKeys(
+        document, root,
+        {"$schema", "description", "doc", "scenario", "duration_s", "worlds", "replicates",
+         "factors", "metrics", "summary", "analysis", "compare", "record"},
+        "an experiment");
     if (!document.contains("scenario")) {
       throw ConfigError("", "/scenario", "the base scenario's file name", "no such key");
     }
@@ -229,6 +274,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
           readInteger(w, at, "seed", 0, 0, static_cast<long long>(sim::kMaxSeed)));
     }
     e.replicates = static_cast<int>(readInteger(document, root, "replicates", 1, 1, 1000000));
+    if (document.contains("record")) e.record = readRecord(document["record"]);
 
     // The base scenario must work as it is.
     const Json base = loadJsonFile(e.scenario_file);
@@ -536,6 +582,10 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       factors.push_back({{"name", f.name}, {"levels", levels}});
     }
     hashed["factors"] = factors;
+    // (only when set: the hashes of experiments written before "record" existed stay valid)
+    if (!e.record.isDefault()) {
+      hashed["record"] = {{"events", eventsName(e.record.events)}, {"details", e.record.details}};
+    }
     e.config_hash = hashText(hashed.dump());
   } catch (const ConfigError& err) {
     throw err.file().empty() ? err.inFile(file) : err;
@@ -575,12 +625,14 @@ Experiment loadExperiment(const std::string& path, const Registry& registry,
 
 namespace {
 
-// Collects a run's events as JSON Lines tagged with the run id.
+// Collects a run's events as JSON Lines tagged with the run id: all, or only state changes.
 class EventCollector : public sim::Observer {
  public:
-  EventCollector(std::size_t run, std::string& out) : run_(run), out_(out) {}
+  EventCollector(std::size_t run, std::string& out, bool states_only)
+      : run_(run), out_(out), states_only_(states_only) {}
   void onStep(const sim::World& world) override {
     for (const sim::Event& ev : world.events()) {
+      if (states_only_ && ev.kind != sim::Event::Kind::StateChange) continue;
       Json j = sim::eventToJson(ev);
       j["run"] = run_;
       out_.append(j.dump()).push_back('\n');
@@ -590,6 +642,7 @@ class EventCollector : public sim::Observer {
  private:
   std::size_t run_;
   std::string& out_;
+  bool states_only_;
 };
 
 }  // namespace
@@ -608,8 +661,8 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
     observers.back()->begin(world);
     world.addObserver(observers.back().get());
   }
-  EventCollector events(run.id, result.events);
-  world.addObserver(&events);
+  EventCollector events(run.id, result.events, e.record.events == RecordSpec::Events::States);
+  if (e.record.events != RecordSpec::Events::None) world.addObserver(&events);
   if (watcher) world.addObserver(watcher);
   const auto steps =
       static_cast<std::uint64_t>(std::llround(scenario.duration_s / scenario.world.dt_s));
@@ -623,7 +676,7 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
   for (std::size_t i = 0; i < observers.size(); ++i) {
     MeasureValues v = observers[i]->finish(world);
     for (Json& s : v.scalars) result.values.push_back(std::move(s));
-    result.details[e.metric_types[i]->info.name] = std::move(v.details);
+    if (e.record.details) result.details[e.metric_types[i]->info.name] = std::move(v.details);
   }
   result.values.push_back(steps);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -684,7 +737,15 @@ Json experimentSchema(const MetricRegistry& metrics) {
           {"properties", {{"factor", doc}, {"baseline", doc}, {"measures", names}, {"doc", doc}}}}},
         {"analysis",
          {{"description", "repeated-measures ANOVAs of runs.csv (one object or a list)"},
-          {"type", {"object", "array"}}}}}}};
+          {"type", {"object", "array"}}}},
+        {"record",
+         {{"type", "object"},
+          {"description", "what a sweep keeps of each run besides its measures"},
+          {"additionalProperties", false},
+          {"properties",
+           {{"events", {{"enum", {"all", "states", "none"}}, {"default", "all"}}},
+            {"details", {{"type", "boolean"}, {"default", true}}},
+            {"doc", doc}}}}}}}};
 }
 
 }  // namespace vehicles::experiment

@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "journal.h"
+#include "sweep_outputs.h"
 #include "vehicles/core/files.h"
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/csv.h"
@@ -36,10 +38,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kJournal = "journal.jsonl";
-// 2: every line carries "check", the hash of its content (format 1 had none).
-constexpr int kJournalFormat = 2;
-
 std::string utcNow() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -49,146 +47,7 @@ std::string utcNow() {
   return buffer;
 }
 
-// A journal line: the record with "check", hashText() of the record's JSON text, added, so
-// that a line edited into another valid record, or damaged on disk, is found on reading.
-std::string sealedLine(Json record) {
-  record["check"] = hashText(record.dump());
-  return record.dump() + "\n";
-}
-
-// Removes a journal line's "check" and verifies it; throws naming the line when it is missing
-// or does not match the content.
-void unseal(Json& record, const std::string& path, std::size_t line) {
-  const auto where = path + ":" + std::to_string(line) + ": ";
-  if (!record.is_object() || !record.contains("check") || !record["check"].is_string()) {
-    throw std::runtime_error(where +
-                             "a journal line without its checksum (\"check\"): written "
-                             "by an older vehicles, or edited; the journal cannot be trusted");
-  }
-  const std::string stored = record["check"].get<std::string>();
-  record.erase("check");
-  if (hashText(record.dump()) != stored) {
-    throw std::runtime_error(
-        where +
-        "the line's checksum does not match its content: it was changed after it was "
-        "written (edited, or damaged on disk), so the journal cannot be trusted; restore "
-        "the journal, or sweep again into a new --out folder");
-  }
-}
-
-Json journalHeader(const Experiment& e, const SweepOptions& o) {
-  return {{"vehicles_journal", kJournalFormat},
-          {"config_hash", e.config_hash},
-          {"runs", e.runCount()},
-          {"shard", {o.shard_index, o.shard_count}},
-          {"columns", runColumns(e)}};
-}
-
-// One journaled run.
-struct Entry {
-  std::vector<Json> values;
-  Json details;
-  std::string events;
-  double wall_s = 0.0;
-};
-
-// Whether two records of a run agree on its results (wall time aside).
-bool sameResults(const Entry& a, const Entry& b) {
-  return a.values == b.values && a.events == b.events;
-}
-
-// A run's journal record.
-Json entryToJson(std::size_t id, const Entry& e) {
-  return {{"run", id},
-          {"values", e.values},
-          {"details", e.details},
-          {"events", e.events},
-          {"wall_s", e.wall_s}};
-}
-
-struct Journal {
-  Json header;
-  std::map<std::size_t, Entry> entries;
-  std::size_t valid_bytes = 0;  // up to the end of the last complete line
-  std::size_t file_bytes = 0;
-};
-
-// Reads a journal; a torn last line (no line end) is left out of valid_bytes.
-Journal readJournal(const std::string& path) {
-  const std::string text = readRegularFile(path, kMaxTableBytes, "a sweep journal");
-  Journal j;
-  j.file_bytes = text.size();
-  std::size_t pos = 0, line = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) break;  // torn: the run was in flight
-    ++line;
-    Json value;
-    try {
-      value = Json::parse(text.begin() + static_cast<std::ptrdiff_t>(pos),
-                          text.begin() + static_cast<std::ptrdiff_t>(end));
-    } catch (const Json::exception& ex) {
-      throw std::runtime_error(path + ":" + std::to_string(line) + ": a damaged journal line (" +
-                               ex.what() + "); the journal cannot be trusted");
-    }
-    if (line == 1) {
-      if (!value.is_object() || !value.contains("vehicles_journal")) {
-        throw std::runtime_error(path + ":1: not a vehicles sweep journal");
-      }
-      if (value["vehicles_journal"] != kJournalFormat) {
-        throw std::runtime_error(path + ":1: a journal of format " +
-                                 value["vehicles_journal"].dump() +
-                                 "; this vehicles reads format " + std::to_string(kJournalFormat) +
-                                 " (with checksums): sweep again into a new --out folder");
-      }
-      unseal(value, path, line);
-      j.header = value;
-    } else {
-      unseal(value, path, line);
-      try {
-        Entry e;
-        if (!value.at("run").is_number_unsigned()) {
-          throw std::runtime_error("expected a run id (an integer from 0), found " +
-                                   value["run"].dump());
-        }
-        const std::size_t id = value.at("run").get<std::size_t>();
-        e.values = value.at("values").get<std::vector<Json>>();
-        e.details = value.at("details");
-        e.events = value.at("events").get<std::string>();
-        e.wall_s = value.at("wall_s").get<double>();
-        if (!j.entries.emplace(id, std::move(e)).second) {
-          throw std::runtime_error("run " + std::to_string(id) + " recorded twice");
-        }
-      } catch (const Json::exception& ex) {
-        throw std::runtime_error(path + ":" + std::to_string(line) +
-                                 ": a malformed journal entry (" + ex.what() + ")");
-      } catch (const std::runtime_error& ex) {
-        throw std::runtime_error(path + ":" + std::to_string(line) + ": " + ex.what());
-      }
-    }
-    pos = end + 1;
-  }
-  j.valid_bytes = pos;
-  if (j.header.is_null()) throw std::runtime_error(path + ": an empty journal");
-  return j;
-}
-
-void checkJournal(const Journal& j, const Experiment& e, const std::string& path) {
-  const std::string hash = j.header.value("config_hash", std::string());
-  if (hash != e.config_hash) {
-    throw std::runtime_error(path + " was written by another configuration (config hash " + hash +
-                             ", this experiment's is " + e.config_hash +
-                             "): its runs cannot be mixed with this experiment's; use another "
-                             "--out folder or remove that one");
-  }
-  const std::size_t columns = runColumns(e).size();
-  for (const auto& [id, entry] : j.entries) {
-    if (id >= e.runCount() || entry.values.size() != columns) {
-      throw std::runtime_error(path + ": run " + std::to_string(id) +
-                               " does not fit this experiment");
-    }
-  }
-}
+bool keepsEvents(const Experiment& e) { return e.record.events != RecordSpec::Events::None; }
 
 // A folder without a journal that already holds files a sweep writes (runs.csv, ..., figures):
 // they are not of a sweep this program can resume or merge, so writing there would replace
@@ -212,97 +71,11 @@ void refuseForeignOutputs(const std::string& out_dir) {
     }
   }
   if (!found.empty()) {
-    throw std::runtime_error(out_dir + " holds " + found + " but no sweep journal (" + kJournal +
+    throw std::runtime_error(out_dir + " holds " + found + " but no sweep journal (" +
+                             journal::kJournalFile +
                              "); writing there would replace them: use another --out folder "
                              "or remove them");
   }
-}
-
-// Appends lines to the journal: write() per line (survives the process being killed),
-// fdatasync at most once a second and on close (survives a crash of the machine up to then).
-class JournalWriter {
- public:
-  explicit JournalWriter(const std::string& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(systemError("cannot open", path));
-    last_sync_ = std::chrono::steady_clock::now();
-  }
-  ~JournalWriter() {
-    if (fd_ >= 0) {
-      ::fdatasync(fd_);
-      ::close(fd_);
-    }
-  }
-  void append(const std::string& line) {
-    writeAll(fd_, line, path_);
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_sync_ > std::chrono::seconds(1)) {
-      if (::fdatasync(fd_) != 0) throw std::runtime_error(systemError("cannot sync", path_));
-      last_sync_ = now;
-    }
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  std::chrono::steady_clock::time_point last_sync_;
-};
-
-// Writes the output files from a complete set of entries.
-SweepOutcome finalize(const Experiment& e, const std::map<std::size_t, Entry>& entries,
-                      const std::string& out_dir, const Json& manifest) {
-  const std::vector<std::string> columns = runColumns(e);
-  std::string csv = csvRow(columns), jsonl, events, timing = "run,wall_s\n";
-  SweepOutcome outcome;
-  for (const auto& [id, entry] : entries) {
-    std::vector<std::string> fields;
-    for (const Json& v : entry.values) fields.push_back(csvValue(v));
-    csv.append(csvRow(fields));
-    jsonl.append(runsJsonlRow(columns, entry.values, entry.details));
-    events.append(entry.events);
-    timing.append(std::to_string(id)).append(",").append(Json(entry.wall_s).dump()).append("\n");
-    outcome.rows.push_back(entry.values);
-  }
-  const fs::path dir(out_dir);
-  writeFileAtomically((dir / "runs.csv").string(), csv);
-  writeFileAtomically((dir / "runs.jsonl").string(), jsonl);
-  writeFileAtomically((dir / "events.jsonl").string(), events);
-  writeFileAtomically((dir / "timing.csv").string(), timing);
-  const Summary summary = summarize(e, outcome.rows);
-  writeFileAtomically((dir / "summary.txt").string(), summary.text);
-  outcome.summary_text = summary.text;
-  writeFileAtomically((dir / "summary.json").string(), summary.json.dump(2) + "\n");
-  if (!e.analyses.empty()) {
-    const CsvTable table = parseCsv(csv, (dir / "runs.csv").string());
-    Json results = Json::array();
-    FigureSet figures;
-    std::set<std::string> names;
-    for (const AnovaSpec& spec : e.analyses) {
-      const AnovaResult result = rmAnova(table, spec);
-      outcome.analysis_text.append("\n").append(formatAnova(result));
-      results.push_back(anovaToJson(result));
-      const FigureSet set = defaultFigures(table, spec);
-      for (const auto& b : set.bars) {
-        if (names.insert(figureFileName(b)).second) figures.bars.push_back(b);
-      }
-      for (const auto& p : set.interactions) {
-        if (names.insert(figureFileName(p)).second) figures.interactions.push_back(p);
-      }
-    }
-    writeFileAtomically((dir / "analysis.txt").string(), outcome.analysis_text);
-    writeFileAtomically((dir / "analysis.json").string(), results.dump(2) + "\n");
-    outcome.figures = writeFigures(table, figures, out_dir);
-  }
-  if (e.compare) {
-    const CompareReport report = compareRuns(e, *e.compare, outcome.rows);
-    writeFileAtomically((dir / "compare.txt").string(), report.text);
-    outcome.compare_text = report.text;
-    writeFileAtomically((dir / "compare.json").string(), report.json.dump(2) + "\n");
-    writeFileAtomically((dir / "compare.svg").string(), report.svg);
-  }
-  writeFileAtomically((dir / "manifest.json").string(), manifest.dump(2) + "\n");
-  outcome.complete = true;
-  return outcome;
 }
 
 }  // namespace
@@ -333,34 +106,46 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   const auto session_start = std::chrono::steady_clock::now();
   const std::string started = utcNow();
   fs::create_directories(o.out_dir);
-  const std::string journal_path = (fs::path(o.out_dir) / kJournal).string();
+  const std::string journal_path = (fs::path(o.out_dir) / journal::kJournalFile).string();
+  const std::string events_path = (fs::path(o.out_dir) / journal::kEventsFile).string();
 
-  std::map<std::size_t, Entry> entries;
   if (fs::exists(journal_path)) {
     if (!o.resume) {
       throw std::runtime_error(o.out_dir + " already holds a sweep (" + journal_path +
                                "); use --resume to continue it, or another --out folder");
     }
-    Journal j = readJournal(journal_path);
-    checkJournal(j, e, journal_path);
-    const Json shard = j.header.value("shard", Json::array({0, 1}));
-    if (shard != Json::array({o.shard_index, o.shard_count})) {
-      throw std::runtime_error(journal_path + " belongs to shard " + shard[0].dump() + "/" +
-                               shard[1].dump() + ", not to shard " + std::to_string(o.shard_index) +
-                               "/" + std::to_string(o.shard_count));
-    }
-    if (j.valid_bytes < j.file_bytes) fs::resize_file(journal_path, j.valid_bytes);
-    entries = std::move(j.entries);
   } else {
     refuseForeignOutputs(o.out_dir);
-    writeFileAtomically(journal_path, sealedLine(journalHeader(e, o)));
+    writeFileAtomically(journal_path,
+                        journal::sealedLine(journal::header(e, o.shard_index, o.shard_count)));
+  }
+  auto j = std::make_unique<journal::Journal>(o.out_dir, e);
+  const Json shard = j->headerLine().value("shard", Json::array({0, 1}));
+  if (shard != Json::array({o.shard_index, o.shard_count})) {
+    throw std::runtime_error(journal_path + " belongs to shard " + shard[0].dump() + "/" +
+                             shard[1].dump() + ", not to shard " + std::to_string(o.shard_index) +
+                             "/" + std::to_string(o.shard_count));
+  }
+  if (j->validBytes() < j->fileBytes()) fs::resize_file(journal_path, j->validBytes());
+  // Runs whose events did not reach the disk (a machine crash between the two files' syncs)
+  // run again; events of a run that was not journaled (killed in between) are cut off.
+  const std::size_t consistent = j->checkEvents(keepsEvents(e));
+  if (consistent < j->recorded()) {
+    progress << "vehicles sweep: " << journal::kEventsFile << " lacks the events of "
+             << j->recorded() - consistent << " journaled runs; they run again\n";
+    j->dropFrom(consistent);
+  }
+  if (keepsEvents(e) && j->eventsOrder() == journal::EventsOrder::Journal) {
+    if (!fs::exists(events_path)) writeFileAtomically(events_path, "");
+    if (fs::file_size(events_path) > j->eventsBytes())
+      fs::resize_file(events_path, j->eventsBytes());
   }
 
   std::vector<std::size_t> todo;
   std::size_t total = 0;
   for (std::size_t id = o.shard_index; id < e.runCount(); id += o.shard_count) {
     ++total;
-    if (!entries.count(id)) todo.push_back(id);
+    if (!j->slot(id).present()) todo.push_back(id);
   }
   SweepOutcome outcome;
   outcome.total = total;
@@ -374,8 +159,8 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::size_t done = 0;
-  {
-    JournalWriter journal(journal_path);
+  if (!todo.empty()) {
+    journal::Writer writer(o.out_dir, keepsEvents(e));
     ProgressLine progress_line(progress, o.progress, "runs", total, outcome.recorded);
     auto worker = [&] {
       for (;;) {
@@ -384,11 +169,16 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
         if (k >= todo.size()) return;
         try {
           RunResult r = executeRun(e, runSpec(e, todo[k]), registry);
-          Entry entry{std::move(r.values), std::move(r.details), std::move(r.events), r.wall_s};
-          const std::string line = sealedLine(entryToJson(r.id, entry));
+          journal::Record record;
+          record.id = r.id;
+          record.values = std::move(r.values);
+          record.details = std::move(r.details);
+          record.events_bytes = r.events.size();
+          record.events_check = hashText(r.events);
+          record.wall_s = r.wall_s;
+          const std::string line = journal::recordLine(record);
           std::lock_guard<std::mutex> lock(mutex);
-          journal.append(line);
-          entries[r.id] = std::move(entry);
+          writer.append(r.events, line);
           ++done;
           progress_line.update(outcome.recorded + done);
         } catch (...) {
@@ -450,7 +240,18 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     writeFileAtomically(manifest_path, manifest.dump(2) + "\n");
     return outcome;
   }
-  SweepOutcome final_outcome = finalize(e, entries, o.out_dir, manifest);
+  // Read back from disk (the records this session appended too).
+  if (done > 0) {
+    j = std::make_unique<journal::Journal>(o.out_dir, e);
+    if (j->checkEvents(keepsEvents(e)) != j->recorded()) {
+      throw std::runtime_error(events_path + " does not hold the events just recorded");
+    }
+  }
+  const journal::Journal& source = *j;
+  const RunSource runs{[&](std::size_t id) { return source.record(id); },
+                       [&](std::size_t id) { return source.events(id); }};
+  const bool write_events = keepsEvents(e) && source.eventsOrder() != journal::EventsOrder::RunId;
+  SweepOutcome final_outcome = writeOutputs(e, runs, write_events, o.out_dir, manifest);
   final_outcome.total = outcome.total;
   final_outcome.recorded = outcome.recorded;
   final_outcome.ran = outcome.ran;
@@ -462,23 +263,32 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
 SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& shard_dirs,
                          const std::string& out_dir, const std::string& command_line) {
   const std::string started = utcNow();
-  std::map<std::size_t, Entry> entries;
+  // Every shard's journal, checked with its events; which shard holds each run.
+  std::vector<std::unique_ptr<journal::Journal>> shards;
+  std::vector<std::uint32_t> holder(e.runCount(), UINT32_MAX);
   for (const std::string& dir : shard_dirs) {
-    const std::string path = (fs::path(dir) / kJournal).string();
+    const std::string path = (fs::path(dir) / journal::kJournalFile).string();
     if (!fs::exists(path)) throw std::runtime_error(dir + " holds no sweep journal (" + path + ")");
-    Journal j = readJournal(path);
-    checkJournal(j, e, path);
-    for (auto& [id, entry] : j.entries) {
-      auto [it, inserted] = entries.emplace(id, entry);
-      if (!inserted && !sameResults(it->second, entry)) {
+    auto j = std::make_unique<journal::Journal>(dir, e);
+    if (j->checkEvents(keepsEvents(e)) != j->recorded()) {
+      throw std::runtime_error(path + ": " + journal::kEventsFile +
+                               " beside it lacks the events of some of its runs; resume that "
+                               "shard (--resume) before merging");
+    }
+    const auto index = static_cast<std::uint32_t>(shards.size());
+    for (std::size_t id : j->order()) {
+      if (holder[id] == UINT32_MAX) {
+        holder[id] = index;
+      } else if (shards[holder[id]]->slot(id).results != j->slot(id).results) {
         throw std::runtime_error(path + ": run " + std::to_string(id) +
                                  " differs from the same run in another shard");
       }
     }
+    shards.push_back(std::move(j));
   }
   std::vector<std::size_t> missing;
   for (std::size_t id = 0; id < e.runCount(); ++id) {
-    if (!entries.count(id)) missing.push_back(id);
+    if (holder[id] == UINT32_MAX) missing.push_back(id);
   }
   if (!missing.empty()) {
     std::string list;
@@ -500,12 +310,11 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
                                "); merge into another folder");
     }
   }
-  const std::string out_journal = (fs::path(out_dir) / kJournal).string();
+  const std::string out_journal = (fs::path(out_dir) / journal::kJournalFile).string();
   if (fs::exists(out_journal)) {
-    const Journal j = readJournal(out_journal);
-    checkJournal(j, e, out_journal);
-    for (const auto& [id, entry] : j.entries) {
-      if (!sameResults(entries.at(id), entry)) {
+    const journal::Journal j(out_dir, e);
+    for (std::size_t id : j.order()) {
+      if (shards[holder[id]]->slot(id).results != j.slot(id).results) {
         throw std::runtime_error(out_journal + ": run " + std::to_string(id) +
                                  " differs from the same run in the shards; use another --out "
                                  "folder or remove that one");
@@ -515,13 +324,24 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
     refuseForeignOutputs(out_dir);
   }
   fs::create_directories(out_dir);
-  // The merged journal, so that the folder is a complete sweep (resume finds nothing to do).
-  SweepOptions whole;
-  std::string journal = sealedLine(journalHeader(e, whole));
-  for (const auto& [id, entry] : entries) journal.append(sealedLine(entryToJson(id, entry)));
-  writeFileAtomically((fs::path(out_dir) / kJournal).string(), journal);
+  auto shardOf = [&](std::size_t id) -> const journal::Journal& { return *shards[holder[id]]; };
+  // The events, then the journal, both in run-id order: the folder is then a complete sweep
+  // (a resume finds nothing to do), and its event log is already in its final order.
+  if (keepsEvents(e)) {
+    OutputFile events((fs::path(out_dir) / journal::kEventsFile).string());
+    for (std::size_t id = 0; id < e.runCount(); ++id) events.stream() << shardOf(id).events(id);
+    events.commit();
+  }
   double wall = 0.0;
-  for (const auto& [id, entry] : entries) wall += entry.wall_s;
+  {
+    OutputFile merged(out_journal);
+    merged.stream() << journal::sealedLine(journal::header(e, 0, 1));
+    for (std::size_t id = 0; id < e.runCount(); ++id) {
+      merged.stream() << shardOf(id).line(id);
+      wall += shardOf(id).record(id).wall_s;
+    }
+    merged.commit();
+  }
   const Json manifest = {{"experiment", fs::absolute(e.file).lexically_normal().string()},
                          {"config_hash", e.config_hash},
                          {"version", VEHICLES_VERSION},
@@ -531,7 +351,9 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
                          {"merged_from", shard_dirs},
                          {"runs", e.runCount()},
                          {"run_wall_s_total", wall}};
-  SweepOutcome outcome = finalize(e, entries, out_dir, manifest);
+  const RunSource runs{[&](std::size_t id) { return shardOf(id).record(id); },
+                       [&](std::size_t id) { return shardOf(id).events(id); }};
+  SweepOutcome outcome = writeOutputs(e, runs, false, out_dir, manifest);
   outcome.total = e.runCount();
   outcome.recorded = e.runCount();
   return outcome;

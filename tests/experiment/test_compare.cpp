@@ -131,8 +131,18 @@ TEST_CASE("compare: an arbiter compared with itself gives zero differences and p
   o.out_dir = dir.string();
   o.jobs = 2;
   std::ostringstream progress;
-  const SweepOutcome s = runSweep(e, registry(), o, progress);
-  const CompareReport report = compareRuns(e, *e.compare, s.rows);
+  runSweep(e, registry(), o, progress);
+  // The runs' values as the sweep wrote them (runs.jsonl, in runColumns() order).
+  std::vector<std::vector<Json>> rows;
+  std::ifstream jsonl(dir / "runs.jsonl");
+  for (std::string line; std::getline(jsonl, line);) {
+    const Json run = Json::parse(line);
+    std::vector<Json> values;
+    for (const std::string& c : runColumns(e)) values.push_back(run.at(c));
+    rows.push_back(std::move(values));
+  }
+  REQUIRE(rows.size() == e.runCount());
+  const CompareReport report = compareRuns(e, *e.compare, rows);
   REQUIRE(report.json["differences"].size() == e.compare->measures.size());
   int defined = 0;
   for (const Json& d : report.json["differences"]) {

@@ -97,6 +97,19 @@ void checkSameOutputs(const std::string& a, const std::string& b) {
   }
 }
 
+// The lines of an event log (events.jsonl) of one run.
+std::string eventsOfRun(const std::string& events, std::size_t run) {
+  std::string out;
+  std::istringstream in(events);
+  for (std::string l; std::getline(in, l);) {
+    if (Json::parse(l)["run"] == run) out += l + "\n";
+  }
+  return out;
+}
+
+// The run id of a journal line.
+std::size_t runOf(const std::string& line) { return Json::parse(line)["run"].get<std::size_t>(); }
+
 ConfigError experimentError(const Json& doc) {
   try {
     load(doc, kSource + "/configs/mobbing/bad.json");
@@ -306,9 +319,14 @@ TEST_CASE("sweep: an interrupted sweep resumes to byte-identical files", "[sweep
   for (std::string l; std::getline(in, l);) lines.push_back(l + "\n");
   REQUIRE(lines.size() == 9);
   fs::create_directories(dir.path / "cut");
+  // The event log in the same order, with the events of the fifth run written (they go first)
+  // but not its journal line.
+  const std::string events = read(dir / "whole/events.jsonl");
   {
     std::ofstream cut(dir / "cut/journal.jsonl", std::ios::binary);
     cut << lines[0] << lines[6] << lines[2] << lines[4] << lines[5].substr(0, lines[5].size() / 2);
+    std::ofstream log(dir / "cut/events.jsonl", std::ios::binary);
+    for (std::size_t k : {6, 2, 4, 5}) log << eventsOfRun(events, runOf(lines[k]));
   }
   SECTION("resume runs only the missing runs") {
     const SweepOutcome s = sweep(e, dir / "cut", 1, true);
@@ -338,6 +356,121 @@ TEST_CASE("sweep: an interrupted sweep resumes to byte-identical files", "[sweep
                                                                 Contains(e.config_hash) &&
                                                                 Contains(changed.config_hash));
   }
+}
+
+TEST_CASE("sweep: a run's events are kept once, in events.jsonl, and checked on resume",
+          "[sweep]") {
+  TempDir dir("events");
+  const Experiment e = load(smallExperiment(), dir / "small.json");
+  sweep(e, dir / "whole", 2);
+  const std::string journal = read(dir / "whole/journal.jsonl");
+  const std::string events = read(dir / "whole/events.jsonl");
+  std::vector<std::string> lines;
+  std::istringstream in(journal);
+  for (std::string l; std::getline(in, l);) lines.push_back(l + "\n");
+  REQUIRE(lines.size() == 9);
+  // The journal holds each run's events' size and hash, not the events (format 2 repeated
+  // them: 15.6 KB a mobbing run in the journal and 12.3 KB in events.jsonl).
+  std::uint64_t bytes = 0;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const Json j = Json::parse(lines[k]);
+    CHECK_FALSE(j.contains("events"));
+    const std::string own = eventsOfRun(events, j["run"].get<std::size_t>());
+    CHECK(j["events_bytes"] == own.size());
+    CHECK(j["events_check"] == hashText(own));
+    bytes += own.size();
+  }
+  CHECK(bytes == events.size());
+  CHECK(journal.find("\"kind\"") == std::string::npos);
+  // events.jsonl ends in run-id order.
+  std::string by_id;
+  for (std::size_t id = 0; id < e.runCount(); ++id) by_id += eventsOfRun(events, id);
+  CHECK(by_id == events);
+
+  SECTION("journal lines whose events did not reach the disk: those runs run again") {
+    // As a machine crash can leave them: four runs journaled, the events of only the first
+    // two on disk.
+    fs::create_directories(dir.path / "crashed");
+    {
+      std::ofstream cut(dir / "crashed/journal.jsonl", std::ios::binary);
+      cut << lines[0] << lines[6] << lines[2] << lines[4] << lines[5];
+      std::ofstream log(dir / "crashed/events.jsonl", std::ios::binary);
+      for (std::size_t k : {6, 2}) log << eventsOfRun(events, runOf(lines[k]));
+      const std::string third = eventsOfRun(events, runOf(lines[4]));
+      log << third.substr(0, third.size() / 3);
+    }
+    SweepOptions o;
+    o.out_dir = dir / "crashed";
+    o.resume = true;
+    std::ostringstream progress;
+    const SweepOutcome s = runSweep(e, registry(), o, progress);
+    CHECK(s.recorded == 2);
+    CHECK(s.ran == 6);
+    CHECK_THAT(progress.str(), Contains("lacks the events of 2 journaled runs; they run again"));
+    checkSameOutputs(dir / "whole", dir / "crashed");
+  }
+  SECTION("an event log edited after it was written is found") {
+    fs::copy(dir / "whole", dir / "edited");
+    std::string changed = events;
+    changed[changed.find("must mob")] = 'M';
+    std::ofstream(dir / "edited/events.jsonl", std::ios::binary) << changed;
+    // A finished sweep's log no longer matches its journal: the runs run again.
+    SweepOptions o;
+    o.out_dir = dir / "edited";
+    o.resume = true;
+    std::ostringstream progress;
+    const SweepOutcome s = runSweep(e, registry(), o, progress);
+    CHECK(s.ran > 0);
+    CHECK_THAT(progress.str(), Contains("they run again"));
+    checkSameOutputs(dir / "whole", dir / "edited");
+  }
+}
+
+TEST_CASE(
+    "sweep: \"record\" keeps all events, state changes only, or none, with or without "
+    "details",
+    "[sweep]") {
+  TempDir dir("record");
+  Json doc = smallExperiment();
+  const Experiment all = load(doc, dir / "small.json");
+  sweep(all, dir / "all", 2);
+  const CsvTable all_runs = readCsv(dir / "all/runs.csv");
+  doc["record"] = {{"events", "states"}};
+  const Experiment states = load(doc, dir / "small.json");
+  doc["record"] = {{"events", "none"}, {"details", false}};
+  const Experiment none = load(doc, dir / "small.json");
+  // What a sweep keeps is part of its configuration: a folder cannot mix them.
+  CHECK(states.config_hash != all.config_hash);
+  CHECK(none.config_hash != states.config_hash);
+  sweep(states, dir / "states", 2);
+  sweep(none, dir / "none", 2);
+  // The measures are the same.
+  CHECK(readCsv(dir / "states/runs.csv").rows == all_runs.rows);
+  CHECK(readCsv(dir / "none/runs.csv").rows == all_runs.rows);
+  CHECK(read(dir / "none/summary.txt") == read(dir / "all/summary.txt"));
+  // The state changes of every run, and nothing else.
+  std::string state_lines;
+  std::istringstream in(read(dir / "all/events.jsonl"));
+  for (std::string l; std::getline(in, l);) {
+    if (Json::parse(l)["kind"] == "state") state_lines += l + "\n";
+  }
+  REQUIRE_FALSE(state_lines.empty());
+  CHECK(read(dir / "states/events.jsonl") == state_lines);
+  // None: no event log, no per-robot details, and a journal line per run of a few hundred
+  // bytes.
+  CHECK_FALSE(fs::exists(dir / "none/events.jsonl"));
+  std::istringstream rows(read(dir / "none/runs.jsonl"));
+  for (std::string l; std::getline(rows, l);) CHECK(Json::parse(l)["details"] == Json::object());
+  CHECK(fs::file_size(dir / "none/journal.jsonl") < 9 * 1000);
+  // A resume of each reads back what it wrote.
+  CHECK(sweep(none, dir / "none", 1, true).ran == 0);
+  CHECK(sweep(states, dir / "states", 1, true).ran == 0);
+  CHECK(read(dir / "states/events.jsonl") == state_lines);
+  // A bad value names the key and the choices.
+  doc["record"] = {{"events", "some"}};
+  const ConfigError bad = experimentError(doc);
+  CHECK(bad.pointer() == "/record/events");
+  CHECK_THAT(bad.expected(), Contains("\"states\""));
 }
 
 TEST_CASE(

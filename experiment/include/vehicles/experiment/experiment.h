@@ -61,6 +61,17 @@ struct CompareSpec {
   std::vector<std::string> measures;  // numeric measures (default: all of them)
 };
 
+// How much of each run a sweep keeps besides its measures ("record" in an experiment file): the
+// run's event log in events.jsonl (every event, only the controllers' state changes, or none)
+// and the metrics' per-robot details in runs.jsonl. A sweep of 10^5 runs keeps about 10 KB a
+// mobbing run of 2 s with every event, and under 1 KB with neither.
+struct RecordSpec {
+  enum class Events { All, States, None };
+  Events events = Events::All;
+  bool details = true;
+  bool isDefault() const { return events == Events::All && details; }
+};
+
 struct Experiment {
   std::string file;           // the experiment file
   std::string scenario_file;  // the base scenario (absolute)
@@ -82,8 +93,10 @@ struct Experiment {
   // measure, within the experiment's factors (or replicate), subject a run column.
   std::vector<AnovaSpec> analyses;
   std::optional<CompareSpec> compare;  // the "compare" entry (the "arbitration" metric is added)
+  RecordSpec record;                   // the "record" entry
   // 16 hex digits over everything that affects the runs (the expanded scenario, factors,
-  // worlds, replicates, duration, metrics and the framework version)
+  // worlds, replicates, duration, metrics and the framework version) and what a run keeps
+  // (record, when not the default)
   std::string config_hash;
 
   std::size_t cells() const;  // product of the factors' level counts
@@ -128,7 +141,7 @@ struct RunResult {
   std::size_t id = 0;
   std::vector<Json> values;  // one per runColumns() entry
   Json details;              // per metric name: its details
-  std::string events;        // the run's event log, JSON Lines with "run" in each line
+  std::string events;        // the run's event log as record.events keeps it, JSON Lines with "run"
   double wall_s = 0.0;       // not deterministic: only for timing.csv
 };
 

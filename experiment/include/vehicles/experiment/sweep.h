@@ -2,7 +2,8 @@
 // output folder:
 //
 //   runs.csv, runs.jsonl  one row per run in run-id order (deterministic fields only)
-//   events.jsonl          every run's event log in run-id order, "run" in each line
+//   events.jsonl          the runs' event logs as the experiment's "record" keeps them, "run"
+//                         in each line: appended as runs finish, in run-id order once complete
 //   summary.txt/.json     the summary tables (see summary.h)
 //   compare.txt/.json/.svg  the comparison, when the experiment has one (see compare.h)
 //   analysis.txt/.json    the experiment's ANOVAs, when it declares them (see stats.h), and
@@ -10,14 +11,18 @@
 //   timing.csv            wall seconds per run (not deterministic)
 //   manifest.json         config hash, version, command line, start/end, jobs, runs/s
 //   journal.jsonl         the durable record: a header naming the config hash, then one line
-//                         per finished run, appended (and flushed to the kernel) as each run
-//                         ends and synced to disk at least once a second
+//                         per finished run (values, details, its events' size and hash, wall
+//                         time, a checksum), appended after the run's events as each run ends
+//                         and synced to disk, the events first, at least once a second
 //
-// An interrupted sweep loses at most the runs in flight (a torn last journal line is dropped);
-// `resume` skips the runs already journaled, and the final files are byte-identical to those
-// of an uninterrupted sweep with any number of jobs. A journal written for another config
-// (hash mismatch) is refused. Shards: shard i of n runs the ids with id % n == i and writes
-// only its journal; mergeShards joins the journals and writes what one machine would have.
+// An interrupted sweep loses at most the runs in flight (a torn last journal line, and events
+// of a run not journaled, are dropped; runs whose events are not on disk run again); `resume`
+// skips the runs already journaled, and the final files are byte-identical to those of an
+// uninterrupted sweep with any number of jobs. A journal written for another config (hash
+// mismatch) is refused. Shards: shard i of n runs the ids with id % n == i and writes only its
+// journal and events; mergeShards joins them and writes what one machine would have. The
+// outputs are written by reading the records back from disk: memory does not hold the runs'
+// details or events.
 #pragma once
 
 #include <cstddef>
@@ -41,17 +46,16 @@ struct SweepOptions {
 };
 
 struct SweepOutcome {
-  std::size_t total = 0;     // runs of this sweep (of this shard)
-  std::size_t recorded = 0;  // journaled before this session
-  std::size_t ran = 0;       // run in this session
-  double wall_s = 0.0;       // this session's wall time
-  int jobs = 1;              // worker threads used
-  bool complete = false;     // every run of the experiment recorded and the outputs written
-  std::vector<std::vector<Json>> rows;  // when complete: every run's values in run-id order
-  std::string summary_text;             // when complete: the summary tables (summary.txt)
-  std::string compare_text;             // when complete: the comparison ("" without)
-  std::string analysis_text;            // when complete: the ANOVA tables ("" without)
-  std::vector<std::string> figures;     // when complete: the figure files written
+  std::size_t total = 0;             // runs of this sweep (of this shard)
+  std::size_t recorded = 0;          // journaled before this session
+  std::size_t ran = 0;               // run in this session
+  double wall_s = 0.0;               // this session's wall time
+  int jobs = 1;                      // worker threads used
+  bool complete = false;             // every run of the experiment recorded and the outputs written
+  std::string summary_text;          // when complete: the summary tables (summary.txt)
+  std::string compare_text;          // when complete: the comparison ("" without)
+  std::string analysis_text;         // when complete: the ANOVA tables ("" without)
+  std::vector<std::string> figures;  // when complete: the figure files written
 };
 
 // Runs (the missing runs of) an experiment into options.out_dir. Throws std::runtime_error for
