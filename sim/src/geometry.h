@@ -38,8 +38,8 @@ inline double rayDisc(double ox, double oy, double dx, double dy, double cx, dou
 
 // best, or t when a ray rising by `rise` per metre from height z hits at t, nearer than best and
 // at or below the obstacle's top (a select, see branchless.h). The && here and the || in
-// rayDisc are branches on purpose: with & and | instead, sensing took 3.9% longer at 10 robots
-// (paired runs; this processor predicts them).
+// rayDisc are branches on purpose: this processor predicts them, and with & and | instead
+// sensing took longer (docs/performance.md).
 inline double nearerHit(double best, double t, double z, double rise, double top) {
   return branchless::select(t < best && z + t * rise <= top, t, best);
 }
@@ -70,7 +70,7 @@ inline double rayBox(double ox, double oy, double dx, double dy, const BoxFrame&
   // Each axis narrows [t0, t1] to its slab; a ray parallel to a slab is inside it everywhere
   // or nowhere. Selects, not branches (see rayDisc), except for the parallel case: it is rare
   // (a ray along the box's axis to the last bit), so that its branch is predicted, and the
-  // selects it needed cost a third of the instructions.
+  // selects it needed were many instructions (docs/performance.md).
   const auto slab = [&](double p, double q, double h) {
     namespace bl = branchless;
     double lo, hi;

@@ -9,14 +9,11 @@ namespace vehicles::sim::detail {
 // Sensing and deciding prefetch a robot's memory in this many stages, the first this many
 // robots ahead (see prefetchSense).
 constexpr int kPrefetchStages = 3;
-// ... in worlds of at least this many robots (about 1.3 MB of robot state at 5 KB of heap per
-// robot, more than a core's 1 MB second-level cache here). In smaller worlds the hints only
-// cost instructions: about 230 of a robot-step's 10,200 at 10 robots, by callgrind; at 100
-// robots, 621 ns per robot-step with them against 611 without (best of 5).
+// ... in worlds of at least this many robots (more robot state than a core's second-level
+// cache). In smaller worlds the hints only cost instructions (docs/performance.md).
 constexpr std::size_t kPrefetchMinRobots = 256;
-// Sensing asks for the lines it will write this many robots ahead (see prefetchWrites): with 8
-// instead of 3, sensing at 10,000 robots took 559-569 against 576-593 ns, the fast runs of
-// alternating ones.
+// Sensing asks for the lines it will write this many robots ahead (see prefetchWrites; the
+// distance measured in docs/performance.md).
 constexpr std::size_t kPrefetchWritesAhead = 8;
 
 // Before robot i of [.., end) is worked on: stage k of the prefetch for robot

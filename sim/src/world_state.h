@@ -225,10 +225,10 @@ struct World::Impl {
 
   // Prefetch hints (vehicles/core/prefetch.h) for robot i's sensing and deciding, given while
   // earlier robots are worked on: in a large world each robot's percept, controller state,
-  // grid cells and light bin are far from the previous robot's (with the hints, 1432 -> 1127
-  // ns per robot-step at 10,000 robots). Stage k (0, 1, 2) comes one robot after stage k - 1
-  // and reads only memory that stage k - 1 asked for, so that a hint never waits itself:
-  // stage 0 three robots ahead, stage 2 one robot ahead (prefetchAhead).
+  // grid cells and light bin are far from the previous robot's (docs/performance.md). Stage k (0,
+  // 1, 2) comes one robot after stage k - 1 and reads only memory that stage k - 1 asked for, so
+  // that a hint never waits itself: stage 0 three robots ahead, stage 2 one robot ahead
+  // (prefetchAhead).
   void prefetchSense(std::size_t i, int stage) const;
   // What sensing robot i writes, its readings: their addresses are in group_slots, read in
   // order, so the hint needs no stages and is given kPrefetchWritesAhead robots ahead.

@@ -60,9 +60,8 @@ struct OutgoingMessage {
 // One double per sensor of a group (its readings, or where the sensors sit), read, assigned
 // and resized as a std::vector<double> would be. A host may lend it storage (lend): the
 // simulator keeps all of a robot's per-sensor values in one line-aligned run, the robots in
-// order, which sensing writes and deciding reads in a row (in the benchmark at 10,000 robots,
-// with the readings there sensing took 16% less time than with a vector per list scattered
-// over the heap, and the whole step 12%; with the poses there too, deciding 12% less). Lent
+// order, which sensing writes and deciding reads in a row (faster than a vector per list
+// scattered over the heap: docs/performance.md). Lent
 // storage stays in use while the size stays the same: assigning values of that size copies
 // them into it, and moving moves the loan. A copy, and values resized, own their values.
 // (Lent storage is never read or freed when the values are destroyed.)

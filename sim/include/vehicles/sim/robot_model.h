@@ -48,8 +48,8 @@ class LookupTable {
   // The row below x is a count of the inputs at or below it, not a binary search: the tables
   // are short, and a count has no data-dependent branch (a sensor's reading is data no
   // predictor guesses well). The one branch is the table's end, where a proximity ray that
-  // hits nothing reads, as most do (skipping the count there saves about 460 of a
-  // robot-step's 9,700 instructions in the benchmark at 10 robots). The first row is exact at
+  // hits nothing reads, as most do (skipping the count there saves instructions:
+  // docs/performance.md). The first row is exact at
   // the low end (dx = 0).
   Sample at(double x) const {
     const std::size_t last = input_.size() - 1;
