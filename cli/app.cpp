@@ -132,6 +132,8 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
                   "write the world with every object explicit (JSON) here");
   run->add_option("--threads", run_options.threads, "threads for sensing and deciding")
       ->check(integerIn(1, sim::kMaxThreads));
+  run->add_flag("--profile", run_options.profile,
+                "print the time of each phase of the step and what it did");
   run->callback([this, v, seed_option, duration_option] {
     if (*seed_option) v->run_options.seed = v->seed;
     if (*duration_option) v->run_options.duration_s = v->duration_s;

@@ -252,6 +252,39 @@ void stepWorld(sim::World& world, std::uint64_t steps, bool progress, std::ostre
   line.finish(steps);
 }
 
+namespace {
+
+// The table `run --profile` prints: each phase's wall time, its share and its time per
+// robot-step, then what the phases did per step.
+std::string profileText(const sim::PhaseProfile& p, std::size_t robots) {
+  const double total = p.total_s();
+  const double robot_steps = static_cast<double>(p.steps) * static_cast<double>(robots);
+  std::string text = fmt::format("profile: {} steps of {} robots\n{:<16} {:>10} {:>7} {:>15}\n",
+                                 p.steps, robots, "phase", "wall s", "share", "ns/robot-step");
+  const std::pair<const char*, double> phases[] = {{"radio delivery", p.radio_s},
+                                                   {"sensing", p.sensing_s},
+                                                   {"deciding", p.deciding_s},
+                                                   {"kinematics", p.kinematics_s},
+                                                   {"collisions", p.collisions_s},
+                                                   {"observers", p.observers_s},
+                                                   {"step", total}};
+  for (const auto& [name, seconds] : phases) {
+    text += fmt::format("{:<16} {:>10.4f} {:>6.1f}% {:>15.0f}\n", name, seconds,
+                        total > 0 ? 100 * seconds / total : 0.0,
+                        robot_steps > 0 ? 1e9 * seconds / robot_steps : 0.0);
+  }
+  const double steps = p.steps > 0 ? static_cast<double>(p.steps) : 1.0;
+  text += fmt::format(
+      "per step: {:.1f} proximity rays cast, {:.1f} occluder tests, {:.1f} messages delivered, "
+      "{:.2f} collision passes\n",
+      static_cast<double>(p.rays_cast) / steps, static_cast<double>(p.occluder_tests) / steps,
+      static_cast<double>(p.messages_delivered) / steps,
+      static_cast<double>(p.collision_passes) / steps);
+  return text;
+}
+
+}  // namespace
+
 int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err) {
   try {
     sim::Scenario scenario = sim::loadScenario(options.scenario, options.seed, options.duration_s);
@@ -291,6 +324,7 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
 
     const auto steps =
         static_cast<std::uint64_t>(std::llround(scenario.duration_s / scenario.world.dt_s));
+    world.setProfiling(options.profile);
     const auto start = std::chrono::steady_clock::now();
     stepWorld(world, steps, options.progress, err);
     const double wall_s =
@@ -317,6 +351,7 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
                             r.pose.x_m, r.pose.y_m, r.pose.yaw_rad, state.empty() ? "-" : state,
                             r.decision.winner.empty() ? "-" : r.decision.winner, collisions[i]);
     }
+    if (options.profile) report << profileText(world.profile(), world.robotCount());
     return 0;
   } catch (const ConfigError& e) {
     err << e.what() << "\n";

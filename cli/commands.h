@@ -56,6 +56,7 @@ struct RunOptions {
   std::string save_world;   // "" for none: writes the world (all objects explicit) as JSON
   int threads = 0;          // 0: the scenario's setting
   bool progress = false;    // a progress line on err (a terminal) for runs over a second
+  bool profile = false;     // time and count the phases, and print them after the summary
 };
 int run(const Registry& registry, const RunOptions& options, std::ostream& out, std::ostream& err);
 

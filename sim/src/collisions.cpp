@@ -89,7 +89,9 @@ void World::Impl::collide() {
       active.push_back(static_cast<std::uint32_t>(k));
     }
   };
+  collision_passes = 0;
   for (int pass = 0; pass < 8 && !clear; ++pass) {
+    ++collision_passes;
     bool pushed = false, moved = false;
     for (std::size_t i = 0; i < n; ++i) {
       if (settled[i]) continue;

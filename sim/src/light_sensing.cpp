@@ -91,6 +91,7 @@ double World::Impl::irradiance(double x, double y, double z, double nx, double n
       auto& boxes = occluders->occluders;
       if (occluders->shadowed[li]) direct = 0.0;
       for (std::size_t k = begin; direct > 0 && k < occluders->end[li]; ++k) {
+        ++occluders->occluder_tests;
         if (rayBox(x, y, ux, uy, frames[boxes[k]]) <= dh) {
           direct = 0.0;
           std::swap(boxes[begin], boxes[k]);

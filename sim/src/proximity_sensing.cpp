@@ -49,9 +49,10 @@ void World::Impl::gatherNear(std::size_t i, SenseScratch& near) const {
   });
 }
 
-void World::Impl::proximityStimulus(std::size_t i, const GroupConstants& k, std::size_t count,
-                                    double c, double s, SenseScratch& near, bool& near_ready,
-                                    double* stimulus) const {
+std::uint32_t World::Impl::proximityStimulus(std::size_t i, const GroupConstants& k,
+                                             std::size_t count, double c, double s,
+                                             SenseScratch& near, bool& near_ready,
+                                             double* stimulus) const {
   if (!near_ready) gatherNear(i, near);
   near_ready = true;
   const double px = robots[i].pose.x_m, py = robots[i].pose.y_m;
@@ -66,7 +67,7 @@ void World::Impl::proximityStimulus(std::size_t i, const GroupConstants& k, std:
   const bool clear = !near.walls && near.boxes.empty() && near.discs.empty();
   if (clear) {
     std::fill_n(stimulus, count, std::min(k.ray_horizontal_m / k.cos_elevation, k.ray_m));
-    return;
+    return 0;
   }
   for (std::size_t n = 0; n < count; ++n) {
     const double h =
@@ -74,6 +75,7 @@ void World::Impl::proximityStimulus(std::size_t i, const GroupConstants& k, std:
                      s * cy[n] + c * sn[n], k.ray_horizontal_m, sz[n], k.tan_elevation, near);
     stimulus[n] = std::min(h / k.cos_elevation, k.ray_m);
   }
+  return static_cast<std::uint32_t>(count);
 }
 
 }  // namespace vehicles::sim

@@ -12,6 +12,7 @@ namespace vehicles::sim {
 using namespace detail;
 
 void World::Impl::deliver() {
+  delivered = 0;
   senders.clear();
   unlimited_senders.clear();
   finite_sender.assign(robots.size(), 0);
@@ -86,6 +87,7 @@ void World::Impl::deliver() {
         // (braced: clang 14 has no parenthesized aggregate initialization for emplace_back)
         rx.percept.inbox.push_back(Message{m.channel, m.payload, s, d});
         inboxes_filled = true;
+        ++delivered;
         Event& e = appendEvent(events, Event::Kind::Received, tick, time_s(), int(r), s);
         e.channel = m.channel;
         e.payload = m.payload;

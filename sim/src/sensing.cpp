@@ -20,6 +20,7 @@ void World::sense() {
 void World::Impl::senseAll() {
   // Each robot as a disc, in grid order, so that gathering a robot's neighbours reads them in a
   // row.
+  sense_counts.resize(robots.size());
   grid_discs.resize(robots.size());
   disc_of.resize(robots.size());
   for (std::size_t k = 0; k < robots.size(); ++k) {
@@ -107,6 +108,8 @@ void World::Impl::senseRobot(std::size_t i) {
     near.shadowed.reserve(def.lights.size());
   }
   bool near_ready = false, occluders_ready = false;
+  std::uint32_t rays = 0;
+  near.occluder_tests = 0;
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const SensorGroupModel& g = groups[gi];
     const GroupConstants& k = consts[gi];
@@ -115,7 +118,7 @@ void World::Impl::senseRobot(std::size_t i) {
     double* const stimulus = near.stimulus.data();
     switch (g.kind) {
       case SensorKind::Proximity:
-        proximityStimulus(i, k, count, c, s, near, near_ready, stimulus);
+        rays += proximityStimulus(i, k, count, c, s, near, near_ready, stimulus);
         break;
       case SensorKind::Light:
         lightStimulus(i, g, k, c, s, near, occluders_ready, stimulus);
@@ -136,6 +139,7 @@ void World::Impl::senseRobot(std::size_t i) {
       value_out[n] = SensorGroupModel::normaliseWith(raw, g.raw_none, k.inverse_span);
     }
   }
+  sense_counts[i] = {rays, near.occluder_tests};
 }
 
 }  // namespace vehicles::sim

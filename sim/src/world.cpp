@@ -3,6 +3,7 @@
 #include "vehicles/sim/world.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@ using namespace detail;
 void World::step() {
   throwIfMemoryExhausted();
   Impl& s = *impl_;
+  if (s.profiling) return profiledStep();
   s.beginTick();
   s.deliver();               // 1. radio delivery
   s.senseAll();              // 2. sensing
@@ -26,6 +28,44 @@ void World::step() {
   s.collide();               // 5. collisions
   s.notifyObservers(*this);  // 6. observers
 }
+
+// step() with each phase timed and counted.
+void World::profiledStep() {
+  Impl& s = *impl_;
+  PhaseProfile& p = s.profile;
+  auto last = std::chrono::steady_clock::now();
+  auto lap = [&](double& into) {
+    const auto now = std::chrono::steady_clock::now();
+    into += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
+  s.beginTick();
+  s.deliver();
+  lap(p.radio_s);
+  s.senseAll();
+  lap(p.sensing_s);
+  s.decideAll();
+  lap(p.deciding_s);
+  s.integrateAll();
+  lap(p.kinematics_s);
+  s.collide();
+  lap(p.collisions_s);
+  s.notifyObservers(*this);
+  lap(p.observers_s);
+  ++p.steps;
+  p.messages_delivered += s.delivered;
+  p.collision_passes += s.collision_passes;
+  for (const Impl::SenseCounts& c : s.sense_counts) {
+    p.rays_cast += c.rays;
+    p.occluder_tests += c.occluder_tests;
+  }
+}
+
+void World::setProfiling(bool on) {
+  if (on) impl_->profile = PhaseProfile();
+  impl_->profiling = on;
+}
+const PhaseProfile& World::profile() const { return impl_->profile; }
 
 void World::act() {
   impl_->integrateAll();

@@ -207,8 +207,9 @@ struct World::Impl {
     // Boxes that may occlude a light from the robot: for light l, occluders[end[l-1] .. end[l]).
     std::vector<std::uint32_t> occluders;
     std::vector<std::size_t> end;
-    std::vector<char> shadowed;    // per light: every sensor is cut off from it (see blocker)
-    std::vector<double> stimulus;  // per sensor of the group being read
+    std::vector<char> shadowed;        // per light: every sensor is cut off from it (see blocker)
+    std::vector<double> stimulus;      // per sensor of the group being read
+    std::uint32_t occluder_tests = 0;  // by the robot being sensed
   };
 
   // castRayDir against the walls and the given boxes and discs only.
@@ -240,8 +241,10 @@ struct World::Impl {
   // or a light group (light_sensing.cpp), then the lookup table and noise.
   void senseAll();
   void senseRobot(std::size_t i);
-  void proximityStimulus(std::size_t i, const GroupConstants& k, std::size_t count, double c,
-                         double s, SenseScratch& near, bool& near_ready, double* stimulus) const;
+  // (returns the rays cast)
+  std::uint32_t proximityStimulus(std::size_t i, const GroupConstants& k, std::size_t count,
+                                  double c, double s, SenseScratch& near, bool& near_ready,
+                                  double* stimulus) const;
   void lightStimulus(std::size_t i, const SensorGroupModel& g, const GroupConstants& k, double c,
                      double s, SenseScratch& near, bool& occluders_ready, double* stimulus);
 
@@ -307,6 +310,17 @@ struct World::Impl {
   std::vector<std::uint32_t> active;
 
   void collide();
+
+  // --- profiling: what the phases did this tick, and the sums (World::setProfiling) --------
+  bool profiling = false;
+  PhaseProfile profile;
+  // Per robot, written by its sensing: proximity rays cast and occluder tests.
+  struct SenseCounts {
+    std::uint32_t rays = 0, occluder_tests = 0;
+  };
+  std::vector<SenseCounts> sense_counts;
+  std::uint64_t delivered = 0;         // by the last deliver()
+  std::uint64_t collision_passes = 0;  // by the last collide()
 
   // --- the tick ----------------------------------------------------------------------------
   // Before the phases: the last tick's events cleared, the robot grid current (after addRobot

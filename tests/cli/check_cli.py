@@ -9,6 +9,7 @@ import argparse
 import glob
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -143,6 +144,28 @@ def check_decide_errors(opts):
         expect('the sensor group "proximity"' in r.stderr, r.stderr)
         r = run([opts.vehicles, "decide", vehicle])
         expect(r.returncode != 0 and "--percepts" in r.stderr + r.stdout, "no usage error")
+
+
+def check_run_profile(opts):
+    """run --profile prints each phase's time and what the phases did, after the summary; the
+    robots' poses are those of a run without it."""
+    scenario = os.path.join(opts.source, "configs", "mobbing", "world.json")
+    plain = run([opts.vehicles, "run", scenario, "--duration", "2"], timeout=60)
+    r = run([opts.vehicles, "run", scenario, "--duration", "2", "--profile"], timeout=60)
+    expect(r.returncode == 0, "run --profile: " + r.stderr)
+    expect(r.stdout.startswith(plain.stdout.split("steps ")[0]), "the summary changed")
+    robots = [l for l in plain.stdout.splitlines() if l[:5].strip().isdigit()]
+    expect(all(l in r.stdout for l in robots), "--profile changed the poses")
+    profile = r.stdout[r.stdout.index("profile: "):]
+    expect(profile.startswith("profile: 63 steps of 10 robots"), profile[:80])
+    for phase in ("radio delivery", "sensing", "deciding", "kinematics", "collisions",
+                  "observers", "step"):
+        line = [l for l in profile.splitlines() if l.startswith(phase + " ")]
+        expect(len(line) == 1 and line[0].split()[-1].isdigit(), "no row for " + phase)
+    counts = re.search(r"per step: ([0-9.]+) proximity rays cast, ([0-9.]+) occluder tests, "
+                       r"([0-9.]+) messages delivered, ([0-9.]+) collision passes", profile)
+    expect(counts and 0 < float(counts.group(1)) <= 80 and float(counts.group(4)) >= 1,
+           "counts: " + profile[-200:])
 
 
 def check_run_options(opts):

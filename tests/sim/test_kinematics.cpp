@@ -273,11 +273,12 @@ std::uint64_t poseHash(const World& w) {
   return h;
 }
 
-std::uint64_t goldenRun(int threads) {
+std::uint64_t goldenRun(int threads, bool profiling = false) {
   const std::string path = std::string(VEHICLES_SOURCE_DIR) + "/tests/sim/data/golden.json";
   Scenario s = loadScenario(path);
   s.world.threads = threads;
   World w = buildWorld(s, builtinRegistry());
+  w.setProfiling(profiling);
   for (int k = 0; k < 10000; ++k) w.step();
   return poseHash(w);
 }
@@ -291,4 +292,42 @@ TEST_CASE("golden hash: 10^4 steps give the committed poses with 1 and 2 threads
   CHECK(one == two);
   // Committed value; it changes only when the simulation's results change on purpose.
   CHECK(one == 0x945cbf426975e26eull);
+  // Profiling times and counts the phases; it changes nothing.
+  CHECK(goldenRun(2, true) == one);
+}
+
+TEST_CASE("profile: every phase is timed and what it did is counted", "[profile]") {
+  const std::string path = std::string(VEHICLES_SOURCE_DIR) + "/configs/mobbing/world.json";
+  Scenario s = loadScenario(path);
+  World w = buildWorld(s, builtinRegistry());
+  w.step();
+  CHECK(w.profile().steps == 0);  // off by default
+  w.setProfiling(true);  // (from tick 1, when the first calls are heard)
+  std::uint64_t received = 0;
+  const int steps = 300;
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    for (const Event& e : w.events()) received += e.kind == Event::Kind::Received;
+  }
+  const PhaseProfile& p = w.profile();
+  CHECK(p.steps == steps);
+  // Every delivery is a "received" event.
+  CHECK(p.messages_delivered == received);
+  CHECK(received > 0);
+  // At most 8 rays a robot and step (the e-puck's 8 IR sensors); robots near walls cast them.
+  CHECK(p.rays_cast > 0);
+  CHECK(p.rays_cast <= 8u * w.robotCount() * steps);
+  CHECK(p.collision_passes >= static_cast<std::uint64_t>(steps));  // at least one a step
+  for (double t : {p.radio_s, p.sensing_s, p.deciding_s, p.kinematics_s, p.collisions_s,
+                   p.observers_s}) {
+    CHECK(t >= 0);
+  }
+  CHECK(p.sensing_s > 0);
+  CHECK(p.total_s() >= p.sensing_s);
+  // Turned off, it stops; on again, it starts from zero.
+  w.setProfiling(false);
+  w.step();
+  CHECK(w.profile().steps == steps);
+  w.setProfiling(true);
+  CHECK(w.profile().steps == 0);
 }

@@ -88,6 +88,22 @@ struct Event {
   double distance_m = 0.0;  // Received
 };
 
+// Where steps' time goes, summed over the steps taken by step() since profiling was turned on
+// (World::setProfiling): wall seconds per phase and what the phases did.
+struct PhaseProfile {
+  std::uint64_t steps = 0;
+  double radio_s = 0.0, sensing_s = 0.0, deciding_s = 0.0, kinematics_s = 0.0, collisions_s = 0.0,
+         observers_s = 0.0;
+  std::uint64_t rays_cast = 0;           // proximity rays cast (a robot with nothing in reach
+                                         // casts none)
+  std::uint64_t occluder_tests = 0;      // ray-box tests of light sensors against occluders
+  std::uint64_t messages_delivered = 0;  // messages put in inboxes
+  std::uint64_t collision_passes = 0;    // push-out and separation passes
+  double total_s() const {
+    return radio_s + sensing_s + deciding_s + kinematics_s + collisions_s + observers_s;
+  }
+};
+
 class World;
 
 class Observer {
@@ -139,6 +155,11 @@ class World {
   // Events of the last step (cleared at the start of each step).
   const std::vector<Event>& events() const;
 
+  // Turning profiling on clears the profile; while on, every step() adds to it (the timing
+  // costs a clock read per phase).
+  void setProfiling(bool on);
+  const PhaseProfile& profile() const;
+
   // Geometry queries (no noise), also used by the sensors.
   // Distance along a horizontal ray from (x, y) in direction yaw to the first wall, box or robot
   // (other than `ignore`) within max_m whose top is above the ray's height at that point;
@@ -150,6 +171,7 @@ class World {
 
  private:
   struct Impl;
+  void profiledStep();
   std::unique_ptr<Impl> impl_;
 };
 
