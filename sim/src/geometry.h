@@ -7,13 +7,11 @@
 #include <limits>
 #include <numbers>
 
+#include "numbers.h"
 #include "vehicles/sim/branchless.h"
 #include "vehicles/sim/world.h"
 
 namespace vehicles::sim::detail {
-
-inline constexpr double kPi = std::numbers::pi;
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A distance widened by a margin for rounding (relative and absolute), for tests that must
 // not miss anything at their bound.

@@ -24,8 +24,10 @@ struct Grid {
   // cells grow past cell_m_min, so that the grid's memory and the time to refill it follow what
   // it holds, not the arena's area (a 10^4 m arena asked for 2.5e9 cells of 0.2 m and failed).
   void setup(double width_m, double height_m, double cell_m_min, std::size_t max_cells) {
-    cell_m = std::max(
-        {cell_m_min, 1e-3, std::sqrt(width_m * height_m / static_cast<double>(max_cells))});
+    // (the last term for long, thin arenas, where the area's square root alone leaves too many)
+    const double most = static_cast<double>(max_cells);
+    cell_m = std::max({cell_m_min, 1e-3, std::sqrt(width_m * height_m / most),
+                       std::max(width_m, height_m) / most});
     nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
     ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
     start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
@@ -93,6 +95,47 @@ struct Grid {
 // The most cells a grid of `items` items gets: 4 per item, at least 1024. It binds only in
 // large, sparse arenas (0.2 m cells hold 4 per robot when there is a robot per 0.16 m^2).
 inline std::size_t gridCells(std::size_t items) { return std::max<std::size_t>(1024, 4 * items); }
+
+// Points added one at a time (the world generator's objects as it places them) in the cells of
+// a Grid, each cell's points a linked list, so that a test against the objects placed so far
+// visits only those near it. A point outside the arena counts in the nearest cell.
+class PointGrid {
+ public:
+  // cell_m_min: the preferred cell size; expected: about how many points will be added.
+  PointGrid(double width_m, double height_m, double cell_m_min, std::size_t expected)
+      : width_m_(width_m), height_m_(height_m) {
+    cells_.setup(width_m, height_m, cell_m_min, gridCells(expected));
+    head_.assign(static_cast<std::size_t>(cells_.nx) * static_cast<std::size_t>(cells_.ny), kNone);
+  }
+  void add(double x, double y) {
+    const std::size_t c = cells_.cell(column(x), row(y));
+    next_.push_back(head_[c]);
+    head_[c] = static_cast<std::uint32_t>(next_.size() - 1);
+  }
+  // Whether clear(k) holds for every point k (numbered from 0 in the order added) within the
+  // square of half-width half_m around (x, y); it may be asked of points outside it, too.
+  template <class Clear>
+  bool allClear(double x, double y, double half_m, Clear clear) const {
+    for (int j = row(y - half_m); j <= row(y + half_m); ++j) {
+      for (int i = column(x - half_m); i <= column(x + half_m); ++i) {
+        for (std::uint32_t k = head_[cells_.cell(i, j)]; k != kNone; k = next_[k]) {
+          if (!clear(k)) return false;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  // (clamped to the arena first: Grid's cell of a coordinate far outside it would overflow)
+  int column(double x) const { return cells_.cx(std::clamp(x, 0.0, width_m_)); }
+  int row(double y) const { return cells_.cy(std::clamp(y, 0.0, height_m_)); }
+  Grid cells_;
+  double width_m_, height_m_;
+  std::vector<std::uint32_t> head_;  // per cell: the last point added to it, or kNone
+  std::vector<std::uint32_t> next_;  // per point: the one added before it to its cell
+};
 
 // Visits the grid cells the segment crosses (Amanatides and Woo) until f returns true.
 template <class F>

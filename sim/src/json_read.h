@@ -5,12 +5,11 @@
 #include <limits>
 #include <string>
 
+#include "numbers.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
 
 namespace vehicles::sim::detail {
-
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A number at object[key] in [min, max], or def when absent.
 inline double number(const Json& object, const JsonPointer& where, const char* key, double def,
