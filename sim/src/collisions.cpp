@@ -10,26 +10,6 @@ namespace vehicles::sim {
 
 using namespace detail;
 
-int World::Impl::resolveStatic(RobotState& r) {
-  int touched = 0;
-  const double rad = r.model->body_radius_m;
-  Pose& p = r.pose;
-  const double x = std::clamp(p.x_m, rad, def.width_m - rad);
-  const double y = std::clamp(p.y_m, rad, def.height_m - rad);
-  if (x != p.x_m || y != p.y_m) touched = -1;
-  p.x_m = x;
-  p.y_m = y;
-  box_grid.query(p.x_m - rad, p.y_m - rad, p.x_m + rad, p.y_m + rad, [&](std::uint32_t k) {
-    double px, py;
-    if (discBoxPush(p.x_m, p.y_m, rad, frames[k], px, py)) {
-      p.x_m += px;
-      p.y_m += py;
-      touched = -2 - static_cast<int>(k);
-    }
-  });
-  return touched;
-}
-
 double World::Impl::overlap(std::size_t i) const {
   const RobotState& r = robots[i];
   const double rad = r.model->body_radius_m;

@@ -71,8 +71,8 @@ std::uint32_t World::Impl::coreBlocker(double x, double y, double ux, double uy,
   return kNoBox;
 }
 
-double World::Impl::irradiance(double x, double y, double z, double nx, double ny,
-                               SenseScratch* occluders) const {
+inline double World::Impl::irradiance(double x, double y, double z, double nx, double ny,
+                                      SenseScratch* occluders) const {
   double e = def.ambient_irradiance;
   for (std::size_t li = 0; li < def.lights.size(); ++li) {
     const Light& light = def.lights[li];

@@ -7,8 +7,8 @@ namespace vehicles::sim {
 
 using namespace detail;
 
-double World::Impl::castRayLocal(double x, double y, double dx, double dy, double max_m, double z,
-                                 double rise, const SenseScratch& near) const {
+inline double World::Impl::castRayLocal(double x, double y, double dx, double dy, double max_m,
+                                        double z, double rise, const SenseScratch& near) const {
   double best = max_m;
   if (near.walls) best = nearerHit(best, wallExit(x, y, dx, dy), z, rise, def.wall_height_m);
   for (const BoxFrame& b : near.boxes) {

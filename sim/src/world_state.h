@@ -295,7 +295,25 @@ struct World::Impl {
   void integrateAll();  // every robot, its pose before kept in previous
 
   // Pushes a robot out of walls and boxes; returns what it touched (-1 wall, -2 - box), or 0.
-  int resolveStatic(RobotState& r);
+  int resolveStatic(RobotState& r) {
+    int touched = 0;
+    const double rad = r.model->body_radius_m;
+    Pose& p = r.pose;
+    const double x = std::clamp(p.x_m, rad, def.width_m - rad);
+    const double y = std::clamp(p.y_m, rad, def.height_m - rad);
+    if (x != p.x_m || y != p.y_m) touched = -1;
+    p.x_m = x;
+    p.y_m = y;
+    box_grid.query(p.x_m - rad, p.y_m - rad, p.x_m + rad, p.y_m + rad, [&](std::uint32_t k) {
+      double px, py;
+      if (discBoxPush(p.x_m, p.y_m, rad, frames[k], px, py)) {
+        p.x_m += px;
+        p.y_m += py;
+        touched = -2 - static_cast<int>(k);
+      }
+    });
+    return touched;
+  }
 
   // Largest overlap of robot i with anything (0 when clear).
   double overlap(std::size_t i) const;
