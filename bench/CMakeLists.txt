@@ -12,11 +12,11 @@ target_compile_definitions(bench_controller PRIVATE VEHICLES_SOURCE_DIR="${PROJE
 
 # The simulator's throughput in robot-steps per second (see bench/run).
 add_executable(bench_sim bench_sim.cpp)
-target_link_libraries(bench_sim PRIVATE vehicles::sim benchmark::benchmark vehicles_warnings)
+target_link_libraries(bench_sim PRIVATE vehicles::sim vehicles::builtins benchmark::benchmark vehicles_warnings)
 target_compile_definitions(bench_sim PRIVATE VEHICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # 24 simulated hours of 10 robots with the world's invariants checked every step (not a test:
 # about half a minute; the result is in docs/long-run.md).
 add_executable(long_run long_run.cpp)
-target_link_libraries(long_run PRIVATE vehicles::sim vehicles_warnings)
+target_link_libraries(long_run PRIVATE vehicles::sim vehicles::builtins vehicles_warnings)
 target_compile_definitions(long_run PRIVATE VEHICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

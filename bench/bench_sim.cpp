@@ -13,8 +13,8 @@
 #include <cstdint>
 
 #include "bench_world.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
 
 namespace {

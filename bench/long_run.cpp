@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <string>
 
-#include "vehicles/sim/builtins.h"
+#include "vehicles/builtins.h"
 #include "vehicles/sim/scenario.h"
 
 using namespace vehicles;

@@ -5,7 +5,7 @@ list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(vehicles_cli_commands STATIC ${cli_sources})
 target_include_directories(vehicles_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vehicles_cli_commands
-  PUBLIC vehicles::experiment vehicles::viewer CLI11::CLI11 fmt::fmt
+  PUBLIC vehicles::experiment vehicles::viewer vehicles::builtins CLI11::CLI11 fmt::fmt
   PRIVATE vehicles_warnings vehicles_fuzz_coverage)
 
 add_executable(vehicles_cli main.cpp)

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "app.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/memory_reserve.h"
-#include "vehicles/sim/builtins.h"
 
 int main(int argc, char** argv) {
   vehicles::installMemoryReserve(16u << 20);  // see memory_reserve.h

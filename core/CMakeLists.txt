@@ -1,1 +1,1 @@
-vehicles_module(core Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt)
+vehicles_module(core nlohmann_json::nlohmann_json fmt::fmt)

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 int main() {

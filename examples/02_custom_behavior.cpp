@@ -2,8 +2,8 @@
 // to them, and unit-test it with vehicles/testing.h.
 #include <cstdio>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 namespace {

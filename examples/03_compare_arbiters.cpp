@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
 
 namespace {

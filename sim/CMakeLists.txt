@@ -1,1 +1,1 @@
-vehicles_module(sim vehicles::core vehicles::behaviors vehicles::arbiters)
+vehicles_module(sim vehicles::core)

@@ -19,20 +19,20 @@ endfunction()
 vehicles_test(test_core
   SOURCES core/test_random.cpp core/test_registry.cpp core/test_controller.cpp
           core/test_conditions.cpp core/test_malformed.cpp core/test_files.cpp
-          core/test_allocation.cpp core/test_per_sensor.cpp
-  LIBS vehicles::sim)
+          core/test_per_sensor.cpp
+  LIBS vehicles::builtins)
 vehicles_test(test_behaviors SOURCES behaviors/test_behaviors.cpp LIBS vehicles::behaviors)
 vehicles_test(test_arbiters
   SOURCES arbiters/test_arbiters.cpp arbiters/test_state_machine.cpp
-  LIBS vehicles::sim)
+  LIBS vehicles::builtins)
 
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-vehicles_test(test_sim SOURCES ${sim_tests} LIBS vehicles::sim)
+vehicles_test(test_sim SOURCES ${sim_tests} LIBS vehicles::sim vehicles::builtins)
 
 file(GLOB experiment_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
-vehicles_test(test_experiment SOURCES ${experiment_tests} LIBS vehicles::experiment)
+vehicles_test(test_experiment SOURCES ${experiment_tests} LIBS vehicles::experiment vehicles::builtins)
 
-vehicles_test(test_viewer SOURCES viewer/test_replay.cpp LIBS vehicles::viewer)
+vehicles_test(test_viewer SOURCES viewer/test_replay.cpp LIBS vehicles::viewer vehicles::builtins)
 
 # Prints the malformed configs of test_core as JSON, for the schema check below.
 add_executable(dump_malformed core/dump_malformed.cpp)

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "epuck_ring.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 namespace vehicles::testsupport {

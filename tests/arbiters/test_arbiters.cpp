@@ -12,9 +12,9 @@
 
 #include "../rig.h"
 #include "vehicles/arbiters/arbiters.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/arbiter.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 namespace {

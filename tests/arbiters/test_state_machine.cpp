@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "../rig.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 namespace {

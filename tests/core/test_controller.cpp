@@ -3,9 +3,9 @@
 #include <limits>
 
 #include "../rig.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 using namespace vehicles;

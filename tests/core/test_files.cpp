@@ -2,10 +2,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
-#include "vehicles/sim/builtins.h"
 
 using namespace vehicles;
 using Catch::Contains;

@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 
 #include "malformed_cases.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
-#include "vehicles/sim/builtins.h"
 
 using vehicles::testdata::kMalformedCases;
 

@@ -1,10 +1,10 @@
 #include <catch2/catch.hpp>
 #include <limits>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/testing.h"
 
 using namespace vehicles;

@@ -10,11 +10,11 @@
 #include <map>
 #include <sstream>
 
+#include "vehicles/builtins.h"
 #include "vehicles/experiment/compare.h"
 #include "vehicles/experiment/paired.h"
 #include "vehicles/experiment/stats.h"
 #include "vehicles/experiment/sweep.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 

@@ -12,11 +12,11 @@
 #include <set>
 #include <sstream>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/experiment/sweep.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 

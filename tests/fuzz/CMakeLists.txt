@@ -3,7 +3,7 @@
 # are linked with replay_main.cpp, a plain driver. Either way every input that once crashed or
 # hung (regressions/<target>/) is replayed, in the source folder where the fuzzing runs (see
 # fuzz_cli.cpp). A target without regressions has had no finding: its test comes with the first.
-set(fuzz_libs_documents vehicles::experiment)
+set(fuzz_libs_documents vehicles::experiment vehicles::builtins)
 set(fuzz_libs_cli vehicles_cli_commands)
 
 foreach(target documents cli)

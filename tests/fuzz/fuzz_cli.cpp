@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "app.h"
-#include "vehicles/sim/builtins.h"
+#include "vehicles/builtins.h"
 
 namespace {
 

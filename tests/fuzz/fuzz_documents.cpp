@@ -19,9 +19,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/documents.h"
-#include "vehicles/sim/builtins.h"
 
 namespace {
 

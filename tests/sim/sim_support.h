@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/robot_model.h"
 #include "vehicles/sim/world.h"
 

@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "sim_support.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/random.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
 #include "vehicles/sim/world.h"
 
@@ -302,7 +302,7 @@ TEST_CASE("profile: every phase is timed and what it did is counted", "[profile]
   World w = buildWorld(s, builtinRegistry());
   w.step();
   CHECK(w.profile().steps == 0);  // off by default
-  w.setProfiling(true);  // (from tick 1, when the first calls are heard)
+  w.setProfiling(true);           // (from tick 1, when the first calls are heard)
   std::uint64_t received = 0;
   const int steps = 300;
   for (int k = 0; k < steps; ++k) {
@@ -318,8 +318,8 @@ TEST_CASE("profile: every phase is timed and what it did is counted", "[profile]
   CHECK(p.rays_cast > 0);
   CHECK(p.rays_cast <= 8u * w.robotCount() * steps);
   CHECK(p.collision_passes >= static_cast<std::uint64_t>(steps));  // at least one a step
-  for (double t : {p.radio_s, p.sensing_s, p.deciding_s, p.kinematics_s, p.collisions_s,
-                   p.observers_s}) {
+  for (double t :
+       {p.radio_s, p.sensing_s, p.deciding_s, p.kinematics_s, p.collisions_s, p.observers_s}) {
     CHECK(t >= 0);
   }
   CHECK(p.sensing_s > 0);

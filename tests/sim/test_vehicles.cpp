@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "vehicles/sim/builtins.h"
+#include "vehicles/builtins.h"
 #include "vehicles/sim/scenario.h"
 
 using namespace vehicles;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "vehicles/builtins.h"
 #include "vehicles/core/errors.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 #include "vehicles/viewer/replay.h"

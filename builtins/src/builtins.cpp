@@ -1,4 +1,4 @@
-#include "vehicles/sim/builtins.h"
+#include "vehicles/builtins.h"
 
 #include "vehicles/arbiters/arbiters.h"
 #include "vehicles/behaviors/behaviors.h"

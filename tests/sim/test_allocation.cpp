@@ -16,8 +16,8 @@
 
 #include "../../bench/bench_world.h"
 #include "../epuck_ring.h"
+#include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
-#include "vehicles/sim/builtins.h"
 #include "vehicles/sim/scenario.h"
 #include "vehicles/testing.h"
 

@@ -1,0 +1,1 @@
+vehicles_module(builtins vehicles::behaviors vehicles::arbiters)
