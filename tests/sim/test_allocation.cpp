@@ -208,8 +208,8 @@ std::size_t worldAllocations(sim::World& world, int warmup, int steps) {
   return g_allocations.load();
 }
 
-void checkWorldDoesNotAllocate(sim::World& world) {
-  const std::size_t allocations = worldAllocations(world, 50, 200);
+void checkWorldDoesNotAllocate(sim::World& world, int warmup = 50) {
+  const std::size_t allocations = worldAllocations(world, warmup, 200);
   if (!VEHICLES_COUNT_ALLOCATIONS) {
     WARN("allocations are not counted under AddressSanitizer");
     return;
@@ -227,6 +227,24 @@ TEST_CASE("a warm world does not allocate in step(): the benchmark's world", "[s
   sim::World world = sim::buildWorld(sim::scenarioFromJson(scenario, root + "/bench/scene.json"),
                                      builtinRegistry());
   checkWorldDoesNotAllocate(world);
+}
+
+TEST_CASE("a warm world does not allocate in step(): the benchmark's world with radio traffic",
+          "[sim][allocation]") {
+  // bench_sim's radioStep world: every robot sends a message every tick, heard within 0.5 m.
+  const std::string root = VEHICLES_SOURCE_DIR;
+  const Json scenario = bench::radioScenario(100, root);
+  sim::World world = sim::buildWorld(sim::scenarioFromJson(scenario, root + "/bench/scene.json"),
+                                     builtinRegistry());
+  // (the traffic is there: messages arrive in the measured steps)
+  for (int k = 0; k < 5; ++k) world.step();
+  std::size_t received = 0;
+  for (const sim::Event& e : world.events()) received += e.kind == sim::Event::Kind::Received;
+  CHECK(received > 0);
+  // Warm means every buffer at its largest: an inbox or the event log grows when a robot hears
+  // more senders than it ever has, which here goes on for a few hundred steps (17 allocations
+  // in steps 50-250; none after 2000).
+  checkWorldDoesNotAllocate(world, 2000);
 }
 
 TEST_CASE("a warm world does not allocate in step(): mobbing with radio messages",
