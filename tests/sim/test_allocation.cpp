@@ -209,12 +209,12 @@ std::size_t worldAllocations(sim::World& world, int warmup, int steps) {
 }
 
 void checkWorldDoesNotAllocate(sim::World& world, int warmup = 50) {
-  const std::size_t allocations = worldAllocations(world, warmup, 200);
   if (!VEHICLES_COUNT_ALLOCATIONS) {
+    world.step();  // (still run: the sanitizers check the step)
     WARN("allocations are not counted under AddressSanitizer");
     return;
   }
-  CHECK(allocations == 0);
+  CHECK(worldAllocations(world, warmup, 200) == 0);
 }
 
 }  // namespace
