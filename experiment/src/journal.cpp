@@ -75,6 +75,18 @@ Record recordFromJson(const Json& value) {
   return r;
 }
 
+// The slot of a record whose line of line_bytes starts at offset.
+Slot slotOf(const Record& r, std::uint64_t offset, std::uint64_t line_bytes) {
+  Slot s;
+  s.offset = offset;
+  s.length = static_cast<std::uint32_t>(line_bytes);
+  s.events_bytes = r.events_bytes;
+  s.events_check = hexValue(r.events_check);
+  s.results = hexValue(hashText(Json(r.values).dump() + r.events_check));
+  s.wall_s = r.wall_s;
+  return s;
+}
+
 std::string preadAll(int fd, std::uint64_t offset, std::uint64_t length, const std::string& path) {
   std::string data(length, '\0');
   std::uint64_t done = 0;
@@ -89,12 +101,12 @@ std::string preadAll(int fd, std::uint64_t offset, std::uint64_t length, const s
   return data;
 }
 
-// Whether bytes [offset, offset + length) of fd (size file_bytes) hash to check.
+// Whether bytes [offset, offset + length) of fd (size file_bytes) hash to check, read through
+// buffer (one for every block: most blocks are a few KB).
 bool blockMatches(int fd, std::uint64_t file_bytes, std::uint64_t offset, std::uint64_t length,
-                  std::uint64_t check, const std::string& path) {
+                  std::uint64_t check, const std::string& path, std::vector<char>& buffer) {
   if (offset + length > file_bytes) return false;
   Fnv fnv;
-  std::vector<char> buffer(std::size_t{1} << 20);
   for (std::uint64_t done = 0; done < length;) {
     const std::uint64_t want = std::min<std::uint64_t>(buffer.size(), length - done);
     const ssize_t n = ::pread(fd, buffer.data(), want, static_cast<off_t>(offset + done));
@@ -194,11 +206,7 @@ Journal::Journal(const std::string& folder, const Experiment& e)
       }
       Slot& s = slots_[r.id];
       if (s.present()) throw std::runtime_error("run " + std::to_string(r.id) + " recorded twice");
-      s.offset = line_start;
-      s.length = static_cast<std::uint32_t>(line.size() + 1);
-      s.events_bytes = r.events_bytes;
-      s.events_check = hexValue(r.events_check);
-      s.results = hexValue(hashText(Json(r.values).dump() + r.events_check));
+      s = slotOf(r, line_start, line.size() + 1);
       order_.push_back(r.id);
     } catch (const Json::exception& ex) {
       throw std::runtime_error(where + "a malformed journal entry (" + ex.what() + ")");
@@ -260,6 +268,7 @@ std::size_t Journal::checkEvents(bool has_events_file) {
     if (events_fd_ < 0) throw std::runtime_error(systemError("cannot read", events_path));
     file_bytes = fileSize(events_fd_, events_path);
   }
+  std::vector<char> buffer(std::size_t{1} << 20);
   // The offsets of the blocks if the file is in the given order, and how many of them match.
   auto check = [&](const std::vector<std::size_t>& ids) {
     events_offset_.assign(slots_.size(), 0);
@@ -268,7 +277,7 @@ std::size_t Journal::checkEvents(bool has_events_file) {
       const Slot& s = slots_[ids[k]];
       if (s.events_bytes > 0 &&
           (events_fd_ < 0 || !blockMatches(events_fd_, file_bytes, offset, s.events_bytes,
-                                           s.events_check, events_path))) {
+                                           s.events_check, events_path, buffer))) {
         events_bytes_ = offset;
         return k;
       }
@@ -307,6 +316,18 @@ void Journal::dropFrom(std::size_t k) {
   order_.resize(k);
   fs::resize_file(path_, cut);
   valid_bytes_ = file_bytes_ = cut;
+}
+
+void Journal::add(const Record& record, std::uint64_t line_bytes) {
+  Slot& s = slots_.at(record.id);
+  if (s.present()) throw std::logic_error("run " + std::to_string(record.id) + " added twice");
+  s = slotOf(record, valid_bytes_, line_bytes);
+  order_.push_back(record.id);
+  events_offset_.resize(slots_.size());
+  events_offset_[record.id] = events_bytes_;
+  events_bytes_ += record.events_bytes;
+  valid_bytes_ += line_bytes;
+  file_bytes_ = valid_bytes_;
 }
 
 Writer::Writer(const std::string& folder, bool keep_events)

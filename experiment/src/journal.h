@@ -50,6 +50,7 @@ struct Slot {
   std::uint64_t events_bytes = 0;
   std::uint64_t events_check = 0;  // the hash, as a number
   std::uint64_t results = 0;       // a hash of its values and events, to compare records
+  double wall_s = 0.0;
   bool present() const { return offset != kAbsent; }
 };
 
@@ -90,6 +91,11 @@ class Journal {
   // Forgets the runs from position k of order() on (and cuts the journal's file there): their
   // events were missing, so they run again.
   void dropFrom(std::size_t k);
+
+  // A record just appended (by Writer, its line of line_bytes after the journal's valid bytes,
+  // its events after the checked ones), so that the index covers it without reading the files
+  // again. Only while the events are in journal order.
+  void add(const Record& record, std::uint64_t line_bytes);
 
  private:
   std::string folder_, path_;

@@ -1,36 +1,23 @@
 #include "vehicles/experiment/sweep.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <ctime>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <map>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <ostream>
-#include <set>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "journal.h"
 #include "sweep_outputs.h"
 #include "vehicles/core/files.h"
-#include "vehicles/experiment/compare.h"
-#include "vehicles/experiment/csv.h"
 #include "vehicles/experiment/files.h"
-#include "vehicles/experiment/plot.h"
 #include "vehicles/experiment/progress.h"
-#include "vehicles/experiment/stats.h"
-#include "vehicles/experiment/summary.h"
 
 namespace vehicles::experiment {
 
@@ -119,33 +106,34 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     writeFileAtomically(journal_path,
                         journal::sealedLine(journal::header(e, o.shard_index, o.shard_count)));
   }
-  auto j = std::make_unique<journal::Journal>(o.out_dir, e);
-  const Json shard = j->headerLine().value("shard", Json::array({0, 1}));
+  // (after the journal: a folder with an event log but no journal would be refused as foreign)
+  if (keepsEvents(e) && !fs::exists(events_path)) writeFileAtomically(events_path, "");
+  journal::Journal j(o.out_dir, e);
+  const Json shard = j.headerLine().value("shard", Json::array({0, 1}));
   if (shard != Json::array({o.shard_index, o.shard_count})) {
     throw std::runtime_error(journal_path + " belongs to shard " + shard[0].dump() + "/" +
                              shard[1].dump() + ", not to shard " + std::to_string(o.shard_index) +
                              "/" + std::to_string(o.shard_count));
   }
-  if (j->validBytes() < j->fileBytes()) fs::resize_file(journal_path, j->validBytes());
+  if (j.validBytes() < j.fileBytes()) fs::resize_file(journal_path, j.validBytes());
   // Runs whose events did not reach the disk (a machine crash between the two files' syncs)
   // run again; events of a run that was not journaled (killed in between) are cut off.
-  const std::size_t consistent = j->checkEvents(keepsEvents(e));
-  if (consistent < j->recorded()) {
+  const std::size_t consistent = j.checkEvents(keepsEvents(e));
+  if (consistent < j.recorded()) {
     progress << "vehicles sweep: " << journal::kEventsFile << " lacks the events of "
-             << j->recorded() - consistent << " journaled runs; they run again\n";
-    j->dropFrom(consistent);
+             << j.recorded() - consistent << " journaled runs; they run again\n";
+    j.dropFrom(consistent);
   }
-  if (keepsEvents(e) && j->eventsOrder() == journal::EventsOrder::Journal) {
-    if (!fs::exists(events_path)) writeFileAtomically(events_path, "");
-    if (fs::file_size(events_path) > j->eventsBytes())
-      fs::resize_file(events_path, j->eventsBytes());
+  if (keepsEvents(e) && j.eventsOrder() == journal::EventsOrder::Journal &&
+      fs::file_size(events_path) > j.eventsBytes()) {
+    fs::resize_file(events_path, j.eventsBytes());
   }
 
   std::vector<std::size_t> todo;
   std::size_t total = 0;
   for (std::size_t id = o.shard_index; id < e.runCount(); id += o.shard_count) {
     ++total;
-    if (!j->slot(id).present()) todo.push_back(id);
+    if (!j.slot(id).present()) todo.push_back(id);
   }
   SweepOutcome outcome;
   outcome.total = total;
@@ -179,6 +167,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
           const std::string line = journal::recordLine(record);
           std::lock_guard<std::mutex> lock(mutex);
           writer.append(r.events, line);
+          j.add(record, line.size());  // (the index kept current, not read back)
           ++done;
           progress_line.update(outcome.recorded + done);
         } catch (...) {
@@ -240,17 +229,9 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
     writeFileAtomically(manifest_path, manifest.dump(2) + "\n");
     return outcome;
   }
-  // Read back from disk (the records this session appended too).
-  if (done > 0) {
-    j = std::make_unique<journal::Journal>(o.out_dir, e);
-    if (j->checkEvents(keepsEvents(e)) != j->recorded()) {
-      throw std::runtime_error(events_path + " does not hold the events just recorded");
-    }
-  }
-  const journal::Journal& source = *j;
-  const RunSource runs{[&](std::size_t id) { return source.record(id); },
-                       [&](std::size_t id) { return source.events(id); }};
-  const bool write_events = keepsEvents(e) && source.eventsOrder() != journal::EventsOrder::RunId;
+  const RunSource runs{[&](std::size_t id) { return j.record(id); },
+                       [&](std::size_t id) { return j.events(id); }};
+  const bool write_events = keepsEvents(e) && j.eventsOrder() != journal::EventsOrder::RunId;
   SweepOutcome final_outcome = writeOutputs(e, runs, write_events, o.out_dir, manifest);
   final_outcome.total = outcome.total;
   final_outcome.recorded = outcome.recorded;
@@ -338,7 +319,7 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
     merged.stream() << journal::sealedLine(journal::header(e, 0, 1));
     for (std::size_t id = 0; id < e.runCount(); ++id) {
       merged.stream() << shardOf(id).line(id);
-      wall += shardOf(id).record(id).wall_s;
+      wall += shardOf(id).slot(id).wall_s;
     }
     merged.commit();
   }
