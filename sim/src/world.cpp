@@ -16,48 +16,55 @@ namespace vehicles::sim {
 
 using namespace detail;
 
+namespace {
+
+// Adds the time since the previous lap to a phase's total, when profiling (else does nothing).
+class PhaseClock {
+ public:
+  explicit PhaseClock(PhaseProfile* profile) : profile_(profile) {
+    if (profile_) last_ = std::chrono::steady_clock::now();
+  }
+  void lap(double PhaseProfile::*phase_s) {
+    if (!profile_) return;
+    const auto now = std::chrono::steady_clock::now();
+    profile_->*phase_s += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  PhaseProfile* profile_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace
+
 void World::step() {
   throwIfMemoryExhausted();
   Impl& s = *impl_;
-  if (s.profiling) return profiledStep();
+  PhaseClock clock(s.profiling ? &s.profile : nullptr);
   s.beginTick();
-  s.deliver();               // 1. radio delivery
-  s.senseAll();              // 2. sensing
-  s.decideAll();             // 3. deciding
-  s.integrateAll();          // 4. kinematics
-  s.collide();               // 5. collisions
+  s.deliver();  // 1. radio delivery
+  clock.lap(&PhaseProfile::radio_s);
+  s.senseAll();  // 2. sensing
+  clock.lap(&PhaseProfile::sensing_s);
+  s.decideAll();  // 3. deciding
+  clock.lap(&PhaseProfile::deciding_s);
+  s.integrateAll();  // 4. kinematics
+  clock.lap(&PhaseProfile::kinematics_s);
+  s.collide();  // 5. collisions
+  clock.lap(&PhaseProfile::collisions_s);
   s.notifyObservers(*this);  // 6. observers
+  clock.lap(&PhaseProfile::observers_s);
+  if (s.profiling) s.countPhases();
 }
 
-// step() with each phase timed and counted.
-void World::profiledStep() {
-  Impl& s = *impl_;
-  PhaseProfile& p = s.profile;
-  auto last = std::chrono::steady_clock::now();
-  auto lap = [&](double& into) {
-    const auto now = std::chrono::steady_clock::now();
-    into += std::chrono::duration<double>(now - last).count();
-    last = now;
-  };
-  s.beginTick();
-  s.deliver();
-  lap(p.radio_s);
-  s.senseAll();
-  lap(p.sensing_s);
-  s.decideAll();
-  lap(p.deciding_s);
-  s.integrateAll();
-  lap(p.kinematics_s);
-  s.collide();
-  lap(p.collisions_s);
-  s.notifyObservers(*this);
-  lap(p.observers_s);
-  ++p.steps;
-  p.messages_delivered += s.delivered;
-  p.collision_passes += s.collision_passes;
-  for (const Impl::SenseCounts& c : s.sense_counts) {
-    p.rays_cast += c.rays;
-    p.occluder_tests += c.occluder_tests;
+void World::Impl::countPhases() {
+  ++profile.steps;
+  profile.messages_delivered += delivered;
+  profile.collision_passes += collision_passes;
+  for (const SenseCounts& c : sense_counts) {
+    profile.rays_cast += c.rays;
+    profile.occluder_tests += c.occluder_tests;
   }
 }
 

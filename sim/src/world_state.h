@@ -339,6 +339,7 @@ struct World::Impl {
   std::vector<SenseCounts> sense_counts;
   std::uint64_t delivered = 0;         // by the last deliver()
   std::uint64_t collision_passes = 0;  // by the last collide()
+  void countPhases();                  // adds this tick's counts to the profile
 
   // --- the tick ----------------------------------------------------------------------------
   // Before the phases: the last tick's events cleared, the robot grid current (after addRobot

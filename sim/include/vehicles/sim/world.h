@@ -171,7 +171,6 @@ class World {
 
  private:
   struct Impl;
-  void profiledStep();
   std::unique_ptr<Impl> impl_;
 };
 
