@@ -34,16 +34,9 @@ void World::Impl::lightStimulus(std::size_t i, const SensorGroupModel& g, const 
     }
     occluders_ready = true;
   }
-  // The sensors' positions and axes: the robot's pose applied to their own.
-  const double* const sx = k.x.data();
-  const double* const sy = k.y.data();
-  const double* const sz = k.z.data();
-  const double* const cy = k.cos_yaw.data();
-  const double* const sn = k.sin_yaw.data();
   for (std::size_t n = 0; n < g.sensors.size(); ++n) {
-    stimulus[n] =
-        irradiance(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n], sz[n],
-                   c * cy[n] - s * sn[n], s * cy[n] + c * sn[n], g.occlusion ? &near : nullptr);
+    const GroupConstants::Placed p = k.place(n, px, py, c, s);
+    stimulus[n] = irradiance(p.x, p.y, k.z[n], p.dx, p.dy, g.occlusion ? &near : nullptr);
   }
 }
 

@@ -56,12 +56,6 @@ std::uint32_t World::Impl::proximityStimulus(std::size_t i, const GroupConstants
   if (!near_ready) gatherNear(i, near);
   near_ready = true;
   const double px = robots[i].pose.x_m, py = robots[i].pose.y_m;
-  // The sensors' positions and axes: the robot's pose applied to their own.
-  const double* const sx = k.x.data();
-  const double* const sy = k.y.data();
-  const double* const sz = k.z.data();
-  const double* const cy = k.cos_yaw.data();
-  const double* const sn = k.sin_yaw.data();
   // Slant distance along the tilted ray; a miss reads the ray's full length. With nothing
   // within reach every ray misses, and the casts are skipped.
   const bool clear = !near.walls && near.boxes.empty() && near.discs.empty();
@@ -70,9 +64,9 @@ std::uint32_t World::Impl::proximityStimulus(std::size_t i, const GroupConstants
     return 0;
   }
   for (std::size_t n = 0; n < count; ++n) {
+    const GroupConstants::Placed p = k.place(n, px, py, c, s);
     const double h =
-        castRayLocal(px + c * sx[n] - s * sy[n], py + s * sx[n] + c * sy[n], c * cy[n] - s * sn[n],
-                     s * cy[n] + c * sn[n], k.ray_horizontal_m, sz[n], k.tan_elevation, near);
+        castRayLocal(p.x, p.y, p.dx, p.dy, k.ray_horizontal_m, k.z[n], k.tan_elevation, near);
     stimulus[n] = std::min(h / k.cos_elevation, k.ray_m);
   }
   return static_cast<std::uint32_t>(count);

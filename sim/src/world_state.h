@@ -64,6 +64,16 @@ struct World::Impl {
     double inverse_span = 1.0;                   // SensorGroupModel::inverseSpan()
     double ray_m = 0.0, ray_horizontal_m = 0.0;  // proximity: ray length, slant and horizontal
     std::uint64_t purpose = 0;
+
+    // Sensor n in the world, on a robot at (px, py) whose yaw has cosine c and sine s: the
+    // robot's pose applied to the sensor's, giving its position and the unit axis it faces.
+    struct Placed {
+      double x, y, dx, dy;
+    };
+    Placed place(std::size_t n, double px, double py, double c, double s) const {
+      return {px + c * x[n] - s * y[n], py + s * x[n] + c * y[n], c * cos_yaw[n] - s * sin_yaw[n],
+              s * cos_yaw[n] + c * sin_yaw[n]};
+    }
   };
   std::map<const RobotModel*, std::vector<GroupConstants>> constants;
   std::vector<const std::vector<GroupConstants>*> robot_constants;
