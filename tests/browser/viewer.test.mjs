@@ -10,7 +10,7 @@
 // robots and the page sizes (figures, not thresholds), then "N passed, N failed".
 
 import {execFileSync} from 'node:child_process';
-import {existsSync, mkdirSync, readFileSync, statSync, writeFileSync} from 'node:fs';
+import {existsSync, mkdirSync, readFileSync, rmSync, statSync, writeFileSync} from 'node:fs';
 import {createRequire} from 'node:module';
 import path from 'node:path';
 import {fileURLToPath, pathToFileURL} from 'node:url';
@@ -45,6 +45,7 @@ function parseArgs(argv) {
 
 const args = parseArgs(process.argv.slice(2));
 const CHROMIUM = process.env.VEHICLES_CHROMIUM || '/usr/bin/chromium';
+const FIREFOX = process.env.VEHICLES_FIREFOX || '/usr/bin/firefox-esr';
 
 let chromium;
 try {
@@ -464,7 +465,8 @@ await check('vehicles writes the pages and traces', async () => {
   cli('view', mobbing, '--out', out('mobbing.html'));
   cli('view', '--trace', out('mobbing.jsonl'), '--world', out('mobbing-world.json'), '--out', out('from-trace.html'));
   cli('view', compare, '--world', '0', '--out', out('side.html'));
-  cli('view', experiment, '--run', '0', '--out', out('run.html'));
+  // Run 2: call range 0.5 m, 10 robots (runs.csv), so the range circles have something to draw.
+  cli('view', experiment, '--run', '2', '--out', out('run.html'));
   trace = readTrace(out('mobbing.jsonl'));
   expect(trace.ticks.length > 100, `the trace has ${trace.ticks.length} lines`);
   for (const f of ['mobbing', 'from-trace', 'side', 'run']) pages[f] = out(`${f}.html`);
@@ -786,6 +788,47 @@ if (trace) {
   });
 }
 
+// Firefox: the same page from file://, in Debian's firefox-esr (headless, its own screenshot
+// mode: no driver), draws the robots as Chromium does. Compared by the number of pixels of each
+// state's colour in the two screenshots of the first frame at one window size (the browsers
+// anti-alias disc edges a little differently, so counts, not pixel by pixel).
+await check('Firefox opens the page from file:// and draws what Chromium draws', async () => {
+  expect(existsSync(FIREFOX), `no Firefox at ${FIREFOX}: install Debian's firefox-esr ` +
+    `(bash scripts/bootstrap test does), or set VEHICLES_FIREFOX`);
+  const profile = out('firefox-profile'), png = out('firefox.png');
+  rmSync(profile, {recursive: true, force: true});
+  rmSync(png, {force: true});
+  mkdirSync(profile);
+  execFileSync(FIREFOX, ['--headless', '--no-remote', '--profile', profile, '--window-size=1400,900',
+    '--screenshot', png, pathToFileURL(pages.mobbing).href], {stdio: 'pipe', timeout: 120000});
+  expect(existsSync(png), `Firefox wrote no screenshot to ${png}`);
+  const firefox = decodePng(readFileSync(png));
+  const C = await open(pages.mobbing);
+  const legend = await api(C.page, () => window.vehiclesViewer.legend());
+  const chromium = await shot(C.page);
+  cleanLog(C.log);
+  await C.close();
+  expect(firefox.width === chromium.width && firefox.height === chromium.height,
+    `Firefox's screenshot is ${firefox.width}x${firefox.height}, Chromium's ${chromium.width}x${chromium.height}`);
+  const count = (img, rgb) => {
+    let n = 0;
+    for (let o = 0; o < img.rgba.length; o += 4) {
+      if (Math.abs(img.rgba[o] - rgb[0]) <= 6 && Math.abs(img.rgba[o + 1] - rgb[1]) <= 6 &&
+          Math.abs(img.rgba[o + 2] - rgb[2]) <= 6) n++;
+    }
+    return n;
+  };
+  const counts = legend.map((l) => ({state: l.state, chromium: count(chromium, hexRgb(l.colour)),
+    firefox: count(firefox, hexRgb(l.colour))}));
+  const drawn = counts.filter((c) => c.chromium > 2000);
+  expect(drawn.length > 0, `no state colour covers 2000 pixels in Chromium: ${JSON.stringify(counts)}`);
+  for (const c of drawn) {
+    const ratio = c.firefox / c.chromium;
+    expect(ratio > 0.9 && ratio < 1.1, `state "${c.state}": ${c.firefox} pixels in Firefox, ${c.chromium} in Chromium`);
+  }
+  figures.push(`Firefox vs Chromium, pixels per state colour: ${counts.map((c) => `${c.state} ${c.firefox}/${c.chromium}`).join(', ')}`);
+});
+
 await check('side by side: one panel per level on one clock', async () => {
   const cfg = JSON.parse(readFileSync(compare, 'utf8'));
   const factor = cfg.factors.find((f) => f.name === cfg.compare.factor);
@@ -869,8 +912,8 @@ await check('one run of a sweep (--run): its page loads with the run\'s record',
   // The record: the sweep's runs.jsonl line (its text, byte for byte, or that line parsed).
   let record = doc.panels[0].record;
   if (typeof record === 'string') record = JSON.parse(record);
-  expect(record && typeof record === 'object' && record.run === 0, `the document's record is ${JSON.stringify(record).slice(0, 200)}`);
-  expect(doc.panels[0].source && doc.panels[0].source.run === 0, `source ${JSON.stringify(doc.panels[0].source)}`);
+  expect(record && typeof record === 'object' && record.run === 2, `the document's record is ${JSON.stringify(record).slice(0, 200)}`);
+  expect(doc.panels[0].source && doc.panels[0].source.run === 2, `source ${JSON.stringify(doc.panels[0].source)}`);
   const R = await open(pages.run);
   const v = await viewer(R.page);
   expect(v.panelCount === 1 && v.frames === doc.panels[0].frames, `${v.panelCount} panels, ${v.frames} frames`);
@@ -880,6 +923,11 @@ await check('one run of a sweep (--run): its page loads with the run\'s record',
   for (const [k, x] of Object.entries(record)) {
     if (x !== null && typeof x !== 'object') expect(text.includes(k), `the record box lacks ${k}`);
   }
+  // This run's calls reach 0.5 m: every robot gets a range circle, drawn and hidden again.
+  const finite = doc.panels[0].robots.filter((r) => r.radio_range_m === 0.5).length;
+  expect(finite === 10, `${finite} of ${doc.panels[0].robots.length} robots have a 0.5 m range`);
+  const circles = await expectToggle(R.page, 'range', {key: 'c'}, await canvasRect(R.page), 500);
+  figures.push(`pixels changed by range circles (0.5 m, 10 robots): ${circles}`);
   cleanLog(R.log);
   await R.close();
 });
