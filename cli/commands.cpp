@@ -23,6 +23,7 @@
 #include "vehicles/sim/documents.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
+#include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::cli {
 
@@ -141,7 +142,8 @@ int validate(const Registry& registry, const std::vector<std::string>& files, st
 }
 
 int list(const Registry& registry, ListFormat format, std::ostream& out) {
-  // Behaviours, arbiters and (from the experiment module) scenario metrics.
+  // Behaviours, arbiters, (from the experiment module) scenario metrics and (from the
+  // simulator) sensor kinds.
   struct Group {
     const char* kind;   // JSON / Markdown kind
     const char* title;  // text heading
@@ -149,7 +151,16 @@ int list(const Registry& registry, ListFormat format, std::ostream& out) {
   };
   std::vector<Group> groups = {{"behavior", "Behaviours", {}},
                                {"arbiter", "Arbiters", {}},
-                               {"metric", "Metrics (experiment files)", {}}};
+                               {"metric", "Metrics (experiment files)", {}},
+                               {"sensor", "Sensor kinds (robot-model files)", {}}};
+  // Sensor kinds declare their parameters as types do (the keys of a group besides the common
+  // ones: kind, doc, noise, lookup_table, sensors).
+  std::vector<TypeInfo> sensor_kinds;
+  sensor_kinds.reserve(sim::sensorTypes().types().size());
+  for (const auto& [name, type] : sim::sensorTypes().types()) {
+    sensor_kinds.push_back({.name = name, .doc = type.doc, .params = type.params});
+    groups[3].types.push_back(&sensor_kinds.back());
+  }
   for (const auto& [name, type] : registry.types()) {
     groups[type.kind == NodeKind::Behavior ? 0 : 1].types.push_back(&type);
   }

@@ -14,6 +14,14 @@
 
 namespace vehicles::sim {
 
+namespace {
+
+std::string lampKey(const LampModel& l) {
+  return Json({l.x_m, l.y_m, l.z_m, l.intensity, l.attenuation, l.ambient}).dump();
+}
+
+}  // namespace
+
 using detail::resolve;
 
 namespace {
@@ -88,6 +96,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
   World world(scenario.world);
   std::map<std::string, std::shared_ptr<const RobotModel>> models;
   std::vector<std::pair<const Json*, std::shared_ptr<const RobotModel>>> inline_models;
+  std::map<std::pair<const RobotModel*, std::string>, std::shared_ptr<const RobotModel>> lamped;
   std::map<std::string, Json> vehicles;
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
     throwIfMemoryExhausted();  // (where unwinding is safe; see memory_reserve.h)
@@ -146,6 +155,17 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
                 .first;
       }
       model = m->second;
+    }
+    if (spec.lamp && model->lamp != spec.lamp) {
+      // The robot's own lamp: a model of its own (robots with equal lamps on one model share
+      // it, so that the world keeps one set of sensor constants for them).
+      auto& with = lamped[{model.get(), lampKey(*spec.lamp)}];
+      if (!with) {
+        auto copy = std::make_shared<RobotModel>(*model);
+        copy->lamp = spec.lamp;
+        with = std::move(copy);
+      }
+      model = with;
     }
     Controller controller = [&] {
       if (!spec.vehicle.empty()) return controllerFromDocument(doc, registry, vehicle_file);

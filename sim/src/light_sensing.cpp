@@ -9,11 +9,12 @@ namespace vehicles::sim {
 
 using namespace detail;
 
-void World::Impl::lightStimulus(std::size_t i, const SensorGroupModel& g, const GroupConstants& k,
-                                double c, double s, SenseScratch& near, bool& occluders_ready,
-                                double* stimulus) {
+void World::Impl::lightStimulus(RobotSensing& r, double* stimulus) {
+  const std::size_t i = r.i;
+  const GroupConstants& k = *r.k;
+  SenseScratch& near = r.near;
   const double px = robots[i].pose.x_m, py = robots[i].pose.y_m;
-  if (g.occlusion && !occluders_ready) {
+  if (k.occlusion && !r.occluders_ready) {
     near.occluders.clear();
     near.end.clear();
     near.shadowed.clear();
@@ -32,11 +33,23 @@ void World::Impl::lightStimulus(std::size_t i, const SensorGroupModel& g, const 
       near.end.push_back(near.occluders.size());
       near.shadowed.push_back(hint != kNoBox);
     }
-    occluders_ready = true;
+    r.occluders_ready = true;
   }
-  for (std::size_t n = 0; n < g.sensors.size(); ++n) {
+  // (locals: the stores to stimulus could alias the context's members)
+  const double c = r.c, s = r.s;
+  const std::size_t count = r.group->sensors.size();
+  SenseScratch* const occluders = k.occlusion ? &near : nullptr;
+  if (lamps.empty()) {
+    for (std::size_t n = 0; n < count; ++n) {
+      const GroupConstants::Placed p = k.place(n, px, py, c, s);
+      stimulus[n] = irradiance(p.x, p.y, k.z[n], p.dx, p.dy, occluders);
+    }
+    return;
+  }
+  for (std::size_t n = 0; n < count; ++n) {
     const GroupConstants::Placed p = k.place(n, px, py, c, s);
-    stimulus[n] = irradiance(p.x, p.y, k.z[n], p.dx, p.dy, g.occlusion ? &near : nullptr);
+    stimulus[n] = irradiance(p.x, p.y, k.z[n], p.dx, p.dy, occluders) +
+                  lampIrradiance(p.x, p.y, k.z[n], p.dx, p.dy, occluders != nullptr, i);
   }
 }
 
@@ -94,6 +107,76 @@ inline double World::Impl::irradiance(double x, double y, double z, double nx, d
     e += att * (light.ambient + direct);
   }
   return e;
+}
+
+// A light's term at (x, y, z) on a surface facing (nx, ny), the direct part only when `lit`.
+static double lightTerm(const Light& light, double x, double y, double z, double nx, double ny,
+                        bool lit) {
+  const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
+  const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
+  const auto& a = light.attenuation;
+  const double att = 1.0 / branchless::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
+  const double direct =
+      lit && d > 0 ? light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0) : 0.0;
+  return att * (light.ambient + direct);
+}
+
+void World::Impl::placeLamps() {
+  lamps.clear();
+  lamp_robot.clear();
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const std::optional<LampModel>& lamp = robots[i].model->lamp;
+    if (!lamp) continue;
+    double c, s;
+    trigOf(i, robots[i].pose.yaw_rad, c, s);
+    const Pose& p = robots[i].pose;
+    lamps.push_back({p.x_m + c * lamp->x_m - s * lamp->y_m, p.y_m + s * lamp->x_m + c * lamp->y_m,
+                     lamp->z_m, lamp->intensity, lamp->attenuation, lamp->ambient});
+    lamp_robot.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+double World::Impl::lampIrradiance(double x, double y, double z, double nx, double ny,
+                                   bool occlusion, std::size_t self) const {
+  double e = 0.0;
+  for (std::size_t k = 0; k < lamps.size(); ++k) {
+    if (lamp_robot[k] == self) continue;
+    const Light& lamp = lamps[k];
+    const bool lit = !occlusion || !segmentBlocked(x, y, lamp.x_m, lamp.y_m);
+    e += lightTerm(lamp, x, y, z, nx, ny, lit);
+  }
+  return e;
+}
+
+double World::Impl::irradianceAt(double x, double y, double z, double nx, double ny, bool occlusion,
+                                 std::size_t self) const {
+  double e = def.ambient_irradiance;
+  for (const Light& light : def.lights) {
+    e += lightTerm(light, x, y, z, nx, ny,
+                   !occlusion || !segmentBlocked(x, y, light.x_m, light.y_m));
+  }
+  return lamps.empty() ? e : e + lampIrradiance(x, y, z, nx, ny, occlusion, self);
+}
+
+double World::Impl::RobotSensing::irradiance(double x, double y, double z, double nx, double ny,
+                                             bool occlusion) const {
+  return impl.irradianceAt(x, y, z, nx, ny, occlusion, i);
+}
+
+SensorType lightSensorType() {
+  SensorType t;
+  t.name = "light";
+  t.doc =
+      "the irradiance from every light and other robots' lamps, with the cosine of "
+      "incidence (the table's input)";
+  t.params = {param::boolean("occlusion", true, "boxes between the sensor and a light block it")};
+  t.rest = SensorType::Rest::FirstRow;
+  t.stimulus = [](const SensingContext& context, const SensorGroupModel&, double* stimulus) {
+    auto* r = static_cast<World::Impl::RobotSensing*>(context.internal());
+    if (!r) throw std::logic_error("the light sensor type reads a world: call it from one");
+    r->impl.lightStimulus(*r, stimulus);
+  };
+  return t;
 }
 
 }  // namespace vehicles::sim

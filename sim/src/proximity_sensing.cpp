@@ -1,6 +1,9 @@
 // Phase 2, proximity sensing: the stimulus of each IR proximity sensor, the slant distance
 // along its tilted ray to the first wall, box or robot within the ray's length, cast against
 // what the robot's rays may reach (gathered once per robot from the grids).
+#include <numbers>
+
+#include "vehicles/core/errors.h"
 #include "world_state.h"
 
 namespace vehicles::sim {
@@ -49,27 +52,68 @@ void World::Impl::gatherNear(std::size_t i, SenseScratch& near) const {
   });
 }
 
-std::uint32_t World::Impl::proximityStimulus(std::size_t i, const GroupConstants& k,
-                                             std::size_t count, double c, double s,
-                                             SenseScratch& near, bool& near_ready,
-                                             double* stimulus) const {
-  if (!near_ready) gatherNear(i, near);
-  near_ready = true;
-  const double px = robots[i].pose.x_m, py = robots[i].pose.y_m;
+void World::Impl::proximityStimulus(RobotSensing& r, double* stimulus) const {
+  SenseScratch& near = r.near;
+  const GroupConstants& k = *r.k;
+  const std::size_t count = r.group->sensors.size();
+  if (!r.near_ready) gatherNear(r.i, near);
+  r.near_ready = true;
+  const double px = robots[r.i].pose.x_m, py = robots[r.i].pose.y_m;
   // Slant distance along the tilted ray; a miss reads the ray's full length. With nothing
   // within reach every ray misses, and the casts are skipped.
   const bool clear = !near.walls && near.boxes.empty() && near.discs.empty();
   if (clear) {
     std::fill_n(stimulus, count, std::min(k.ray_horizontal_m / k.cos_elevation, k.ray_m));
-    return 0;
+    return;
   }
+  const double c = r.c, s = r.s;  // (locals: the stores to stimulus could alias them)
   for (std::size_t n = 0; n < count; ++n) {
     const GroupConstants::Placed p = k.place(n, px, py, c, s);
     const double h =
         castRayLocal(p.x, p.y, p.dx, p.dy, k.ray_horizontal_m, k.z[n], k.tan_elevation, near);
     stimulus[n] = std::min(h / k.cos_elevation, k.ray_m);
   }
-  return static_cast<std::uint32_t>(count);
+  r.rays += static_cast<std::uint32_t>(count);
+}
+
+double World::Impl::RobotSensing::castRay(double x, double y, double dx, double dy, double max_m,
+                                          double z, double rise) const {
+  // What the ray may meet was gathered within proximityReach_m() of the robot's centre; a ray
+  // reaching farther asks the world's grids.
+  const Pose& p = impl.robots[i].pose;
+  if (std::hypot(x - p.x_m, y - p.y_m) + max_m > impl.proximityReach_m()) {
+    return impl.castRayDir(x, y, dx, dy, max_m, z, rise, static_cast<int>(i));
+  }
+  if (!near_ready) {
+    impl.gatherNear(i, near);
+    const_cast<RobotSensing*>(this)->near_ready = true;
+  }
+  return impl.castRayLocal(x, y, dx, dy, max_m, z, rise, near);
+}
+
+SensorType proximitySensorType() {
+  SensorType t;
+  t.name = "proximity";
+  t.doc =
+      "infra-red proximity: the slant distance along a tilted ray to the first wall, box or "
+      "robot (the table's input, m)";
+  t.params = {param::number("elevation_rad", 0.0, -std::numbers::pi / 2 + 1e-6,
+                            std::numbers::pi / 2 - 1e-6,
+                            "upward tilt of the ray (rad); slant distance = horizontal / cos")};
+  t.rest = SensorType::Rest::LastRow;
+  t.check = [](const SensorGroupModel& g, const JsonPointer& at) {
+    if (!(g.table.input().front() >= 0.0)) {
+      throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(),
+                        "distances >= 0 for a proximity sensor", describe(g.table.input().front()));
+    }
+  };
+  t.reach_m = [](const SensorGroupModel& g) { return g.rayLength_m(); };
+  t.stimulus = [](const SensingContext& context, const SensorGroupModel&, double* stimulus) {
+    auto* r = static_cast<World::Impl::RobotSensing*>(context.internal());
+    if (!r) throw std::logic_error("the proximity sensor type reads a world: call it from one");
+    r->impl.proximityStimulus(*r, stimulus);
+  };
+  return t;
 }
 
 }  // namespace vehicles::sim

@@ -2,13 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "json_read.h"
+#include "paths.h"
+#include "vehicles/core/controller.h"
+#include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::sim {
 
 using detail::kInf;
+
+const std::string& SensorGroupModel::kind() const {
+  static const std::string none;
+  return type ? type->name : none;
+}
 
 const SensorGroupModel* RobotModel::group(const std::string& name) const {
   for (const auto& g : groups) {
@@ -43,37 +52,46 @@ LookupTable readTable(const Json& v, const JsonPointer& at) {
 
 SensorGroupModel readGroup(const std::string& name, const Json& v, const JsonPointer& at) {
   requireObject(v, at, "a sensor group object");
-  rejectUnknownKeys(
-      v, at, {"kind", "doc", "elevation_rad", "occlusion", "noise", "lookup_table", "sensors"},
-      "a sensor group");
+  const SensorTypes& types = sensorTypes();
+  const std::string kinds = joinNames(types.names());
+  if (!v.contains("kind")) {
+    throw ConfigError("", (at / "kind").to_string(), "the kind: one of " + kinds, "no such key");
+  }
+  const std::string kind = readString(v["kind"], at / "kind", "a sensor kind: one of " + kinds);
+  const SensorType* type = types.find(kind);
+  if (!type) {
+    const std::string near = closestMatch(kind, types.names());
+    throw ConfigError("", (at / "kind").to_string(),
+                      "a sensor kind: one of " + kinds +
+                          (near.empty() ? std::string() : " (did you mean \"" + near + "\"?)"),
+                      describe(v["kind"]));
+  }
+  std::vector<std::string> allowed = commonGroupKeys();
+  for (const ParamSpec& p : type->params) allowed.push_back(p.name);
+  rejectUnknownKeys(v, at, allowed, "a \"" + kind + "\" sensor group");
   SensorGroupModel g;
   g.name = name;
-  if (!v.contains("kind")) {
-    throw ConfigError("", (at / "kind").to_string(), "the kind: proximity or light", "no such key");
+  g.type = type;
+  // The type's parameters, validated as a behaviour's are.
+  Json own = Json::object();
+  for (const ParamSpec& p : type->params) {
+    if (v.contains(p.name)) own[p.name] = v[p.name];
   }
-  const std::string kind = readString(v["kind"], at / "kind", "proximity or light");
-  if (kind != "proximity" && kind != "light") {
-    throw ConfigError("", (at / "kind").to_string(), "proximity or light", describe(v["kind"]));
+  const TypeInfo info{.name = kind, .doc = type->doc, .params = type->params};
+  const Params params = validateParams(info, own, at, name);
+  for (const ParamSpec& p : type->params) {
+    if (params.has(p.name)) g.params[p.name] = params.json(p.name);
   }
-  g.kind = kind == "proximity" ? SensorKind::Proximity : SensorKind::Light;
   if (v.contains("doc")) readString(v["doc"], at / "doc", "a string");
-  g.elevation_rad = detail::number(v, at, "elevation_rad", 0.0, -std::numbers::pi / 2 + 1e-6,
-                                   std::numbers::pi / 2 - 1e-6);
-  g.occlusion = detail::boolean(v, at, "occlusion", true);
   g.noise = detail::boolean(v, at, "noise", true);
   if (!v.contains("lookup_table")) {
     throw ConfigError("", (at / "lookup_table").to_string(), "the sensor's lookup table",
                       "no such key");
   }
   g.table = readTable(v["lookup_table"], at / "lookup_table");
-  if (g.kind == SensorKind::Proximity && !(g.table.input().front() >= 0.0)) {
-    throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(),
-                      "distances >= 0 for a proximity sensor", describe(v["lookup_table"][0][0]));
-  }
-  // Proximity: nothing at the ray's end, full at the nearest distance; light the other way.
-  const bool proximity = g.kind == SensorKind::Proximity;
-  g.raw_none = proximity ? g.table.value().back() : g.table.value().front();
-  g.raw_full = proximity ? g.table.value().front() : g.table.value().back();
+  const bool rest_last = type->rest == SensorType::Rest::LastRow;
+  g.raw_none = rest_last ? g.table.value().back() : g.table.value().front();
+  g.raw_full = rest_last ? g.table.value().front() : g.table.value().back();
   if (g.raw_none == g.raw_full) {
     throw ConfigError("", (at / "lookup_table").to_string(),
                       "a table whose end values differ (they define normalisation)",
@@ -95,6 +113,7 @@ SensorGroupModel readGroup(const std::string& name, const Json& v, const JsonPoi
          detail::requiredNumber(s, pat, "y_m", -10, 10), detail::number(s, pat, "z_m", 0.0, 0, 10),
          detail::requiredNumber(s, pat, "yaw_rad", -2 * std::numbers::pi, 2 * std::numbers::pi)});
   }
+  if (type->check) type->check(g, at);
   return g;
 }
 
@@ -129,14 +148,112 @@ RadioModel readRadio(const Json& v, const JsonPointer& at) {
 
 }  // namespace
 
-RobotModel robotModelFromJson(const Json& document, const std::string& file) {
+LampModel readLamp(const Json& v, const JsonPointer& at) {
+  requireObject(v, at, "a lamp object {x_m, y_m, z_m, intensity, attenuation, ambient}");
+  rejectUnknownKeys(v, at, {"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient", "doc"},
+                    "a lamp");
+  LampModel l;
+  l.x_m = detail::number(v, at, "x_m", 0.0, -10, 10);
+  l.y_m = detail::number(v, at, "y_m", 0.0, -10, 10);
+  l.z_m = detail::number(v, at, "z_m", l.z_m, 0.0, 100);
+  l.intensity = detail::number(v, at, "intensity", 1.0, 0.0, kInf);
+  l.ambient = detail::number(v, at, "ambient", 0.0, 0.0, kInf);
+  if (v.contains("attenuation")) {
+    const Json& a = v["attenuation"];
+    const JsonPointer aat = at / "attenuation";
+    if (!a.is_array() || a.size() != 3) {
+      throw ConfigError("", aat.to_string(), "[a0, a1, a2]: 1 / (a0 + a1 d + a2 d^2)", describe(a));
+    }
+    for (std::size_t k = 0; k < 3; ++k) l.attenuation[k] = readNumber(a[k], aat / k, 0.0, kInf);
+    if (l.attenuation[0] == 0 && l.attenuation[1] == 0 && l.attenuation[2] == 0) {
+      throw ConfigError("", aat.to_string(), "an attenuation with a coefficient above 0",
+                        "[0, 0, 0]");
+    }
+  }
+  if (v.contains("doc")) readString(v["doc"], at / "doc", "a string");
+  return l;
+}
+
+Json lampSchema() {
+  const Json number = {{"type", "number"}};
+  const Json nonneg = {{"type", "number"}, {"minimum", 0}};
+  return {
+      {"type", "object"},
+      {"description", "a lamp the robot carries: a point light that moves with it"},
+      {"additionalProperties", false},
+      {"properties",
+       {{"x_m", number},
+        {"y_m", number},
+        {"z_m", nonneg},
+        {"intensity", nonneg},
+        {"attenuation", {{"type", "array"}, {"minItems", 3}, {"maxItems", 3}, {"items", nonneg}}},
+        {"ambient", nonneg},
+        {"doc", {{"type", "string"}}}}}};
+}
+
+namespace {
+
+// A model document with its "base" (another model file, relative to it) merged in: the base's
+// keys, with the document's replacing them, and its sensor groups by name (a group of the
+// document replaces the base's group of that name, whole). Bases may have bases, up to 8.
+// origin: the file each top-level key ("radio") and group ("sensors/ground") came from.
+Json withBase(const Json& document, const std::string& file, int depth,
+              std::map<std::string, std::string>& origin) {
+  if (!document.is_object() || !document.contains("base")) return document;
+  const std::string name =
+      readString(document["base"], JsonPointer("/base"), "a robot model file to start from");
+  if (depth >= 8) {
+    throw ConfigError("", "/base", "at most 8 robot models based on one another",
+                      "a deeper chain (is it a cycle?)");
+  }
+  const std::string path = detail::resolve(file, name);
+  Json base = loadJsonFile(path);
+  if (!base.is_object()) throw ConfigError(path, "", "a robot model object", describe(base));
+  try {
+    base = withBase(base, path, depth + 1, origin);
+  } catch (const ConfigError& e) {
+    throw e.file().empty() ? e.inFile(path) : e;
+  }
+  for (const auto& item : base.items()) {
+    origin.try_emplace(item.key(), path);
+    if (item.key() == "sensors" && item.value().is_object()) {
+      for (const auto& group : item.value().items())
+        origin.try_emplace("sensors/" + group.key(), path);
+    }
+  }
+  for (const auto& item : document.items()) {
+    if (item.key() == "base") continue;
+    if (item.key() == "sensors" && item.value().is_object() && base.contains("sensors") &&
+        base["sensors"].is_object()) {
+      for (const auto& group : item.value().items()) {
+        base["sensors"][group.key()] = group.value();
+        origin["sensors/" + group.key()] = file;
+      }
+    } else {
+      base[item.key()] = item.value();
+      origin[item.key()] = file;
+    }
+  }
+  return base;
+}
+
+}  // namespace
+
+RobotModel robotModelFromJson(const Json& given, const std::string& file) {
+  std::map<std::string, std::string> origin;
+  Json document;
+  try {
+    document = withBase(given, file, 0, origin);
+  } catch (const ConfigError& e) {
+    throw e.file().empty() ? e.inFile(file) : e;
+  }
   try {
     const JsonPointer root;
     requireObject(document, root, "a robot model object");
     rejectUnknownKeys(
         document, root,
         {"$schema", "name", "description", "sources", "body_radius_m", "height_m", "wheel_radius_m",
-         "axle_length_m", "max_wheel_speed_rad_s", "sensors", "radio"},
+         "axle_length_m", "max_wheel_speed_rad_s", "sensors", "radio", "lamp", "base"},
         "a robot model");
     RobotModel m;
     m.name = detail::string(document, root, "name", "robot");
@@ -161,9 +278,27 @@ RobotModel robotModelFromJson(const Json& document, const std::string& file) {
       }
     }
     if (document.contains("radio")) m.radio = readRadio(document["radio"], JsonPointer("/radio"));
+    if (document.contains("lamp")) m.lamp = readLamp(document["lamp"], JsonPointer("/lamp"));
     return m;
   } catch (const ConfigError& e) {
-    throw e.inFile(file);
+    // A mistake in a key (or sensor group) that came from a base is that file's.
+    const JsonPointer at(e.pointer());
+    std::vector<std::string> tokens;
+    for (JsonPointer p = at; !p.empty(); p = p.parent_pointer())
+      tokens.insert(tokens.begin(), p.back());
+    std::string from = file;
+    if (!tokens.empty()) {
+      const auto group = tokens.size() > 1 && tokens[0] == "sensors"
+                             ? origin.find("sensors/" + tokens[1])
+                             : origin.end();
+      const auto key = origin.find(tokens[0]);
+      if (group != origin.end()) {
+        from = group->second;
+      } else if (key != origin.end()) {
+        from = key->second;
+      }
+    }
+    throw e.inFile(from);
   }
 }
 
@@ -179,17 +314,21 @@ Json robotModelSchema() {
                        {"z_m", {{"type", "number"}, {"minimum", 0}}},
                        {"yaw_rad", number}}}};
   const Json row = {{"type", "array"}, {"minItems", 3}, {"maxItems", 3}, {"items", number}};
-  const Json group = {{"type", "object"},
+  // One group object per sensor type: the common keys and the type's own parameters.
+  Json groups = Json::array();
+  for (const auto& [name, type] : sensorTypes().types()) {
+    Json properties = {{"kind", {{"const", name}, {"description", type.doc}}},
+                       {"doc", {{"type", "string"}}},
+                       {"noise", {{"type", "boolean"}, {"default", true}}},
+                       {"lookup_table", {{"type", "array"}, {"minItems", 2}, {"items", row}}},
+                       {"sensors", {{"type", "array"}, {"minItems", 1}, {"items", pose}}}};
+    for (const ParamSpec& p : type.params) properties[p.name] = paramSchema(p);
+    groups.push_back({{"type", "object"},
                       {"required", {"kind", "lookup_table", "sensors"}},
                       {"additionalProperties", false},
-                      {"properties",
-                       {{"kind", {{"enum", {"proximity", "light"}}}},
-                        {"doc", {{"type", "string"}}},
-                        {"elevation_rad", number},
-                        {"occlusion", {{"type", "boolean"}, {"default", true}}},
-                        {"noise", {{"type", "boolean"}, {"default", true}}},
-                        {"lookup_table", {{"type", "array"}, {"minItems", 2}, {"items", row}}},
-                        {"sensors", {{"type", "array"}, {"minItems", 1}, {"items", pose}}}}}};
+                      {"properties", properties}});
+  }
+  const Json group = {{"oneOf", groups}};
   const Json radio = {{"type", "object"},
                       {"additionalProperties", false},
                       {"properties",
@@ -209,6 +348,11 @@ Json robotModelSchema() {
       {"additionalProperties", false},
       {"properties",
        {{"$schema", {{"type", "string"}}},
+        {"base",
+         {{"type", "string"},
+          {"description",
+           "a robot model file (relative to this one) whose keys this one's replace, sensor "
+           "groups by name"}}},
         {"name", {{"type", "string"}}},
         {"description", {{"type", "string"}}},
         {"sources",
@@ -219,7 +363,8 @@ Json robotModelSchema() {
         {"axle_length_m", positive},
         {"max_wheel_speed_rad_s", {{"type", "number"}, {"minimum", 0}}},
         {"sensors", {{"type", "object"}, {"additionalProperties", group}}},
-        {"radio", radio}}}};
+        {"radio", radio},
+        {"lamp", lampSchema()}}}};
 }
 
 }  // namespace vehicles::sim

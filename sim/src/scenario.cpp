@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "floor_json.h"
 #include "json_read.h"
 #include "paths.h"
 #include "vehicles/core/memory_reserve.h"
@@ -94,7 +95,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     rejectUnknownKeys(document, root,
                       {"$schema", "description", "arena", "ambient_irradiance", "dt_s",
                        "duration_s", "seed", "world_seed", "threads", "memory_budget_mb", "robot",
-                       "vehicle", "boxes", "lights", "robots", "generate"},
+                       "vehicle", "boxes", "lights", "floor", "robots", "generate"},
                       "a scenario");
     Scenario s;
     s.file = file;
@@ -173,18 +174,22 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
             readLight(document["lights"][i], JsonPointer("/lights") / i, Light{}, true));
       }
     }
+    if (document.contains("floor"))
+      w.floor = detail::readFloor(document["floor"], JsonPointer("/floor"), w);
     if (document.contains("robots")) {
       for (std::size_t i = 0; i < document["robots"].size(); ++i) {
         const Json& r = document["robots"][i];
         const JsonPointer at = JsonPointer("/robots") / i;
         requireObject(r, at, "a robot object {x_m, y_m, yaw_rad}");
-        rejectUnknownKeys(r, at, {"x_m", "y_m", "yaw_rad", "robot", "vehicle", "doc"}, "a robot");
+        rejectUnknownKeys(r, at, {"x_m", "y_m", "yaw_rad", "robot", "vehicle", "lamp", "doc"},
+                          "a robot");
         RobotSpec spec = base;
         spec.pose = {
             detail::requiredNumber(r, at, "x_m", -kInf, kInf),
             detail::requiredNumber(r, at, "y_m", -kInf, kInf),
             detail::number(r, at, "yaw_rad", 0.0, -4 * std::numbers::pi, 4 * std::numbers::pi)};
         if (r.contains("robot")) readModelRef(r["robot"], at / "robot", file, spec);
+        if (r.contains("lamp")) spec.lamp = readLamp(r["lamp"], at / "lamp");
         if (r.contains("vehicle")) {
           if (r["vehicle"].is_object()) {
             spec.vehicle.clear();
@@ -273,6 +278,15 @@ Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
     } else {
       j["vehicle"] = r.vehicle_json;
     }
+    if (r.lamp) {
+      const LampModel& l = *r.lamp;
+      j["lamp"] = {{"x_m", l.x_m},
+                   {"y_m", l.y_m},
+                   {"z_m", l.z_m},
+                   {"intensity", l.intensity},
+                   {"attenuation", l.attenuation},
+                   {"ambient", l.ambient}};
+    }
     robots.push_back(j);
   }
   return {{"arena",
@@ -286,6 +300,7 @@ Json scenarioToJson(const Scenario& s, const std::string& relative_to) {
           {"memory_budget_mb", s.memory_budget_mb},
           {"boxes", boxes},
           {"lights", lights},
+          {"floor", detail::floorToJson(w.floor)},
           {"robots", robots}};
 }
 
@@ -336,6 +351,7 @@ Json scenarioSchema() {
        {"vehicle", vehicle},
        {"boxes", {{"type", "array"}, {"items", object(box_props, {"x_m", "y_m"})}}},
        {"lights", {{"type", "array"}, {"items", object(light_props, {"x_m", "y_m"})}}},
+       {"floor", detail::floorSchema()},
        {"robots",
         {{"type", "array"},
          {"items", object({{"x_m", number},
@@ -344,6 +360,7 @@ Json scenarioSchema() {
                            {"world_seed", count},
                            {"robot", model},
                            {"vehicle", vehicle},
+                           {"lamp", lampSchema()},
                            {"doc", doc}},
                           {"x_m", "y_m"})}}},
        {"generate", object({{"robots", count},

@@ -1,7 +1,8 @@
 // Phase 2, sensing: every robot's sensors from the frozen snapshot of the world, in parallel
 // (each robot writes only its own readings, so the thread count never changes them). A group's
-// stimulus comes from proximity_sensing.cpp or light_sensing.cpp; the lookup table, the noise
-// and normalisation are the same for both.
+// stimulus comes from its sensor type (sensor_type.h: proximity_sensing.cpp, light_sensing.cpp,
+// ground_sensing.cpp, or a type registered elsewhere); the lookup table, the noise and
+// normalisation are the same for every type.
 #include "prefetch_ahead.h"
 #include "vehicles/core/prefetch.h"
 #include "vehicles/core/random.h"
@@ -23,6 +24,7 @@ void World::Impl::senseAll() {
   sense_counts.resize(robots.size());
   grid_discs.resize(robots.size());
   disc_of.resize(robots.size());
+  placeLamps();
   for (std::size_t k = 0; k < robots.size(); ++k) {
     const std::uint32_t i = robot_grid.items[k];
     const RobotState& o = robots[i];
@@ -107,23 +109,17 @@ void World::Impl::senseRobot(std::size_t i) {
     near.end.reserve(def.lights.size());
     near.shadowed.reserve(def.lights.size());
   }
-  bool near_ready = false, occluders_ready = false;
-  std::uint32_t rays = 0;
   near.occluder_tests = 0;
+  RobotSensing context(*this, i, c, s, near);
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const SensorGroupModel& g = groups[gi];
     const GroupConstants& k = consts[gi];
     const std::size_t count = g.sensors.size();
     if (near.stimulus.size() < count) near.stimulus.resize(count);
     double* const stimulus = near.stimulus.data();
-    switch (g.kind) {
-      case SensorKind::Proximity:
-        rays += proximityStimulus(i, k, count, c, s, near, near_ready, stimulus);
-        break;
-      case SensorKind::Light:
-        lightStimulus(i, g, k, c, s, near, occluders_ready, stimulus);
-        break;
-    }
+    context.group = &g;
+    context.k = &k;
+    g.type->stimulus(context, g, stimulus);
     // The lookup table, multiplicative noise, clamping to the table's range and
     // normalisation (g.normalise(raw), with the span's inverse kept per group).
     RandomStream noise(def.seed, i, tick, k.purpose);
@@ -139,7 +135,7 @@ void World::Impl::senseRobot(std::size_t i) {
       value_out[n] = SensorGroupModel::normaliseWith(raw, g.raw_none, k.inverse_span);
     }
   }
-  sense_counts[i] = {rays, near.occluder_tests};
+  sense_counts[i] = {context.rays, near.occluder_tests};
 }
 
 }  // namespace vehicles::sim

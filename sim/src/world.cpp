@@ -132,6 +132,12 @@ World::~World() = default;
 int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controller controller) {
   Impl& s = *impl_;
   if (!model) throw std::invalid_argument("addRobot: no robot model");
+  for (const auto& g : model->groups) {
+    if (!g.type) {
+      throw std::invalid_argument("robot model \"" + model->name + "\": sensor group \"" + g.name +
+                                  "\" has no sensor type (SensorGroupModel::type)");
+    }
+  }
   // The controller must read only groups the model has.
   for (const auto& name : controller.sensorGroups()) {
     if (!model->group(name)) {
@@ -170,8 +176,10 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
         k.cos_yaw.push_back(std::cos(sp.yaw_rad));
         k.sin_yaw.push_back(std::sin(sp.yaw_rad));
       }
-      k.cos_elevation = std::cos(g.elevation_rad);
-      k.tan_elevation = std::tan(g.elevation_rad);
+      const double elevation_rad = g.number("elevation_rad", 0.0);
+      k.cos_elevation = std::cos(elevation_rad);
+      k.tan_elevation = std::tan(elevation_rad);
+      k.occlusion = g.flag("occlusion", true);
       k.purpose = purposeKey(g.name);
       k.raw_min = std::min(g.table.value().front(), g.table.value().back());
       k.raw_max = std::max(g.table.value().front(), g.table.value().back());
@@ -198,8 +206,8 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   for (const auto& g : model->groups) {
     for (const auto& sp : g.sensors) {
       s.max_sensor_offset_m = std::max(s.max_sensor_offset_m, std::hypot(sp.x_m, sp.y_m));
-      if (g.kind == SensorKind::Proximity) {
-        s.max_reach_m = std::max(s.max_reach_m, std::hypot(sp.x_m, sp.y_m) + g.rayLength_m());
+      if (g.type && g.type->reach_m) {
+        s.max_reach_m = std::max(s.max_reach_m, std::hypot(sp.x_m, sp.y_m) + g.type->reach_m(g));
       }
     }
   }

@@ -2,9 +2,11 @@
 // each (private to vehicles::sim):
 //   radio_delivery.cpp     1. messages sent last tick to the receivers in reach
 //   sensing.cpp            2. every robot's sensors from the frozen snapshot, in parallel,
-//   proximity_sensing.cpp     with the stimulus of proximity sensors (rays through the grids)
-//   light_sensing.cpp         and of light sensors (irradiance, occlusion by boxes;
-//   light_index.cpp           the occluder index per light)
+//                             each group's stimulus from its sensor type (sensor_type.h):
+//   proximity_sensing.cpp     proximity sensors (rays through the grids),
+//   light_sensing.cpp         light sensors (irradiance from lights and lamps, occlusion
+//   light_index.cpp           by boxes; the occluder index per light),
+//   ground_sensing.cpp        ground sensors (the floor's grey level under them)
 //   deciding.cpp           3. every controller, in parallel
 //   kinematics.cpp         4. differential-drive integration
 //   collisions.cpp         5. push-out from walls and boxes, pair separation, collision events
@@ -24,6 +26,7 @@
 #include "grid.h"
 #include "sensor_store.h"
 #include "thread_pool.h"
+#include "vehicles/sim/sensor_type.h"
 #include "vehicles/sim/world.h"
 
 namespace vehicles::sim {
@@ -58,8 +61,9 @@ struct World::Impl {
   double max_sensor_offset_m = 0.0;
   // Per-model constants of each sensor group: sensor axes, tilt and noise-stream purpose.
   struct GroupConstants {
-    std::vector<double> x, y, z, cos_yaw, sin_yaw;  // per sensor
-    double cos_elevation = 1.0, tan_elevation = 0.0;
+    std::vector<double> x, y, z, cos_yaw, sin_yaw;    // per sensor
+    double cos_elevation = 1.0, tan_elevation = 0.0;  // of the "elevation_rad" parameter
+    bool occlusion = true;                            // the "occlusion" parameter
     double raw_min = 0.0, raw_max = 0.0;         // the table's value range, to clamp noisy readings
     double inverse_span = 1.0;                   // SensorGroupModel::inverseSpan()
     double ray_m = 0.0, ray_horizontal_m = 0.0;  // proximity: ray length, slant and horizontal
@@ -247,16 +251,30 @@ struct World::Impl {
   void prefetchDecide(std::size_t i, int stage) const;
 
   // Sensing: every robot in parallel (senseAll), each from the frozen snapshot (senseRobot),
-  // group by group: the stimulus of each sensor of a proximity group (proximity_sensing.cpp)
-  // or a light group (light_sensing.cpp), then the lookup table and noise.
+  // group by group: the stimulus of each sensor from the group's type (sensor_type.h; the
+  // built-in ones in proximity_sensing.cpp, light_sensing.cpp and ground_sensing.cpp), then the
+  // lookup table and noise.
   void senseAll();
   void senseRobot(std::size_t i);
-  // (returns the rays cast)
-  std::uint32_t proximityStimulus(std::size_t i, const GroupConstants& k, std::size_t count,
-                                  double c, double s, SenseScratch& near, bool& near_ready,
-                                  double* stimulus) const;
-  void lightStimulus(std::size_t i, const SensorGroupModel& g, const GroupConstants& k, double c,
-                     double s, SenseScratch& near, bool& occluders_ready, double* stimulus);
+  struct RobotSensing;
+  // The built-in types' stimulus (the rays cast are counted in the context).
+  void proximityStimulus(RobotSensing& r, double* stimulus) const;
+  void lightStimulus(RobotSensing& r, double* stimulus);
+
+  // The lamps robots carry (LampModel), placed where their robots are at the start of the
+  // tick's sensing: lamps[k] is carried by robot lamp_robot[k], whose own sensors it does not
+  // light. Robots with a lamp, in id order.
+  std::vector<Light> lamps;
+  std::vector<std::uint32_t> lamp_robot;
+  void placeLamps();
+  // The lamps' term of irradiance() at a sensor of robot `self`.
+  double lampIrradiance(double x, double y, double z, double nx, double ny, bool occlusion,
+                        std::size_t self) const;
+  double floorGrey(double x, double y) const;
+  // The irradiance of lights and lamps at any point, occlusion tested against the box grid
+  // (SensingContext::irradiance).
+  double irradianceAt(double x, double y, double z, double nx, double ny, bool occlusion,
+                      std::size_t self) const;
 
   // The segment from (x, y) to light l, horizontally: unit direction (ux, uy) and length dh;
   // false when (x, y) is right below the light (no direction, and nothing can block it).
@@ -357,6 +375,37 @@ struct World::Impl {
   void beginTick();
   // --- phase 6: observers: the tick counted, then every observer told.
   void notifyObservers(const World& world);
+};
+
+// What one robot's sensing gives its groups' types: the world's state, the robot, its yaw's
+// cosine and sine, the scratch of what its sensors may meet (gathered once, on first need), and
+// the group being read.
+struct World::Impl::RobotSensing final : SensingContext {
+  RobotSensing(Impl& impl, std::size_t i, double c, double s, SenseScratch& near)
+      : impl(impl), i(i), c(c), s(s), near(near) {}
+  Impl& impl;
+  std::size_t i;
+  double c, s;
+  SenseScratch& near;
+  const SensorGroupModel* group = nullptr;
+  const GroupConstants* k = nullptr;
+  bool near_ready = false, occluders_ready = false;
+  std::uint32_t rays = 0;
+
+  Placed sensor(std::size_t n) const override {
+    const Pose& p = impl.robots[i].pose;
+    const GroupConstants::Placed q = k->place(n, p.x_m, p.y_m, c, s);
+    return {q.x, q.y, k->z[n], q.dx, q.dy};
+  }
+  const Pose& pose() const override { return impl.robots[i].pose; }
+  std::size_t robot() const override { return i; }
+  // (proximity_sensing.cpp, light_sensing.cpp, ground_sensing.cpp)
+  double castRay(double x, double y, double dx, double dy, double max_m, double z,
+                 double rise) const override;
+  double irradiance(double x, double y, double z, double nx, double ny,
+                    bool occlusion) const override;
+  double floorGrey(double x, double y) const override;
+  void* internal() const override { return const_cast<RobotSensing*>(this); }
 };
 
 }  // namespace vehicles::sim

@@ -90,7 +90,7 @@ def check_list(opts):
     expect(r.returncode == 0, "list failed")
     types = ["wiring", "fear", "aggression", "love", "explorer", "avoid_obstacles", "cruise",
              "wander", "subsumption", "weighted", "winner_take_all", "voting", "state_machine",
-             "mobbing", "motion", "arbitration"]
+             "mobbing", "motion", "arbitration", "proximity", "light", "ground"]
     for t in types:
         expect("\n  %s: " % t in r.stdout, "list lacks " + t)
     r = run([opts.vehicles, "list", "--json"])
@@ -101,6 +101,10 @@ def check_list(opts):
     expect(listed["state_machine"]["kind"] == "arbiter", "state_machine kind")
     expect(listed["mobbing"]["kind"] == "metric" and "participation" in listed["mobbing"]["measures"],
            "mobbing metric: %s" % listed["mobbing"])
+    expect(listed["ground"]["kind"] == "sensor" and listed["proximity"]["kind"] == "sensor",
+           "sensor kinds: %s" % listed["ground"])
+    elevation = [p for p in listed["proximity"]["params"] if p["name"] == "elevation_rad"]
+    expect(len(elevation) == 1 and elevation[0]["default"] == 0.0, "proximity params: %s" % elevation)
 
 
 def check_decide(opts):

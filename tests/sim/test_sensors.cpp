@@ -664,11 +664,12 @@ TEST_CASE("proximity readings agree with casting every ray through the whole wor
         for (std::size_t n = 0; n < ir.sensors.size(); ++n) {
           const SensorPose& sp = ir.sensors[n];
           const double c = std::cos(r.pose.yaw_rad), s = std::sin(r.pose.yaw_rad);
+          const double elevation_rad = ir.number("elevation_rad", 0.0);
           const double h = rig.world.castRay(
               r.pose.x_m + c * sp.x_m - s * sp.y_m, r.pose.y_m + s * sp.x_m + c * sp.y_m,
-              r.pose.yaw_rad + sp.yaw_rad, ir.rayLength_m() * std::cos(ir.elevation_rad), sp.z_m,
-              ir.elevation_rad, i);
-          const double slant = std::min(h / std::cos(ir.elevation_rad), ir.rayLength_m());
+              r.pose.yaw_rad + sp.yaw_rad, ir.rayLength_m() * std::cos(elevation_rad), sp.z_m,
+              elevation_rad, i);
+          const double slant = std::min(h / std::cos(elevation_rad), ir.rayLength_m());
           const double expected = ir.table.at(slant).value;
           ++checked;
           if (expected != no_hit) ++hits;

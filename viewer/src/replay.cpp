@@ -20,10 +20,6 @@ Json column(const std::vector<T>& values) {
   return base64(values.data(), values.size() * sizeof(T));
 }
 
-const char* kindName(sim::SensorKind kind) {
-  return kind == sim::SensorKind::Proximity ? "proximity" : "light";
-}
-
 std::vector<double> poses(const sim::SensorGroupModel& g, double sim::SensorPose::*field) {
   std::vector<double> out;
   for (const auto& s : g.sensors) out.push_back(s.*field);
@@ -56,12 +52,12 @@ Replay::Replay(const sim::World& world, std::uint64_t every)
       for (const auto& g : r.model->groups) {
         groups_.at(g.name, 1024, "sensor groups");
         sensors.push_back({{"group", g.name},
-                           {"kind", kindName(g.kind)},
+                           {"kind", g.kind()},
                            {"size", g.sensors.size()},
                            {"x_m", poses(g, &sim::SensorPose::x_m)},
                            {"y_m", poses(g, &sim::SensorPose::y_m)},
                            {"yaw_rad", poses(g, &sim::SensorPose::yaw_rad)},
-                           {"reach_m", g.rayLength_m() * std::cos(g.elevation_rad)},
+                           {"reach_m", g.rayLength_m() * std::cos(g.number("elevation_rad", 0.0))},
                            {"raw_none", g.raw_none},
                            {"raw_full", g.raw_full}});
       }

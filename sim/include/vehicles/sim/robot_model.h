@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -68,7 +70,7 @@ class LookupTable {
   std::vector<double> value_slope_, noise_slope_;
 };
 
-enum class SensorKind { Proximity, Light };
+struct SensorType;
 
 struct SensorPose {
   double x_m = 0.0;  // robot frame, x forward
@@ -79,19 +81,28 @@ struct SensorPose {
 
 struct SensorGroupModel {
   std::string name;
-  SensorKind kind = SensorKind::Proximity;
+  const SensorType* type = nullptr;  // its kind (sensor_type.h); set by the model reader
+  Json params = Json::object();      // the type's own parameters, validated, defaults filled in
   std::vector<SensorPose> sensors;
   LookupTable table;
-  double elevation_rad = 0.0;  // proximity: upward ray tilt; slant distance = horizontal / cos
-  bool occlusion = true;       // light: boxes block the direct term
-  bool noise = true;           // apply the table's noise column
-  // Raw values with no stimulus and with the strongest one, for normalisation: proximity reads
-  // "nothing" at the ray's end (the last input) and "full" at distance 0 (the first); light
-  // reads "nothing" at the first input and "full" at the last.
+  bool noise = true;  // apply the table's noise column
+  // Raw values with no stimulus and with the strongest one, for normalisation: the ends of the
+  // table, "nothing" at the type's rest row (SensorType::rest) and "full" at the other.
   double raw_none = 0.0;
   double raw_full = 1.0;
 
+  const std::string& kind() const;  // the type's name
   double rayLength_m() const { return table.input().back(); }
+  // A number among the type's parameters (its default filled in), or `otherwise` when the type
+  // has no such parameter.
+  double number(const std::string& param, double otherwise) const {
+    const auto it = params.find(param);
+    return it != params.end() && it->is_number() ? it->get<double>() : otherwise;
+  }
+  bool flag(const std::string& param, bool otherwise) const {
+    const auto it = params.find(param);
+    return it != params.end() && it->is_boolean() ? it->get<bool>() : otherwise;
+  }
   // (raw - raw_none) / (raw_full - raw_none), clamped to [0, 1], computed as (raw - raw_none)
   // times inverseSpan(); sensing keeps the inverse per group and calls normaliseWith.
   double normalise(double raw) const { return normaliseWith(raw, raw_none, inverseSpan()); }
@@ -99,6 +110,19 @@ struct SensorGroupModel {
   static double normaliseWith(double raw, double raw_none, double inverse_span) {
     return branchless::clamp((raw - raw_none) * inverse_span, 0.0, 1.0);
   }
+};
+
+// A lamp the robot carries: a point light (Light in world.h) that moves with it, so that other
+// robots' light sensors see it (the robot's own do not).
+struct LampModel {
+  double x_m = 0.0;  // robot frame
+  double y_m = 0.0;
+  double z_m = 0.03;  // height above the floor
+  double intensity = 1.0;
+  std::array<double, 3> attenuation = {1.0, 0.0, 0.0};
+  double ambient = 0.0;
+
+  friend bool operator==(const LampModel&, const LampModel&) = default;
 };
 
 struct RadioModel {
@@ -122,6 +146,7 @@ struct RobotModel {
   double max_wheel_speed_rad_s = 6.28;
   std::vector<SensorGroupModel> groups;
   RadioModel radio;
+  std::optional<LampModel> lamp;  // none unless the model (or the scenario's robot) gives one
 
   double maxSpeed_m_s() const { return max_wheel_speed_rad_s * wheel_radius_m; }
   const SensorGroupModel* group(const std::string& name) const;
@@ -130,7 +155,13 @@ struct RobotModel {
 // Parses a robot model document; throws ConfigError naming file and pointer.
 RobotModel robotModelFromJson(const Json& document, const std::string& file);
 
-// JSON Schema (draft-07) of a robot model document.
+// JSON Schema (draft-07) of a robot model document, with a group object per registered sensor
+// type.
 Json robotModelSchema();
+
+// Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}); throws
+// ConfigError at its pointer. Also used for a scenario's robots[].lamp.
+LampModel readLamp(const Json& value, const JsonPointer& at);
+Json lampSchema();
 
 }  // namespace vehicles::sim

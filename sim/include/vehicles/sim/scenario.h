@@ -38,6 +38,7 @@ struct RobotSpec {
   Json vehicle_json;       // an inline vehicle/controller document (null when from a file)
   std::string vehicle_at;  // JSON pointer in the scenario file of the inline vehicle, or of the
                            // key naming the vehicle file (for errors)
+  std::optional<LampModel> lamp;  // the robot's own lamp, instead of its model's
 };
 
 // What the generator places, after the scenario's explicit objects.

@@ -56,12 +56,34 @@ struct Light {
   friend bool operator==(const Light&, const Light&) = default;
 };
 
+// A patch of the floor with its own grey level (reflectance, 0 black to 1 white), which ground
+// sensors read: a disc when radius_m > 0, else an oriented rectangle.
+struct FloorPatch {
+  double x_m = 0.0;  // centre
+  double y_m = 0.0;
+  double yaw_rad = 0.0;  // rectangle
+  double size_x_m = 0.0;
+  double size_y_m = 0.0;
+  double radius_m = 0.0;  // disc
+  double grey = 0.0;
+
+  friend bool operator==(const FloorPatch&, const FloorPatch&) = default;
+};
+
+struct Floor {
+  double grey = 1.0;                // where no patch lies
+  std::vector<FloorPatch> patches;  // a later patch covers an earlier one
+
+  friend bool operator==(const Floor&, const Floor&) = default;
+};
+
 struct WorldDef {
   double width_m = 1.0;        // arena spans x in [0, width]
   double height_m = 1.0;       // and y in [0, height]
   double wall_height_m = 0.1;  // rays passing above the walls would miss them
   std::vector<Box> boxes;
   std::vector<Light> lights;
+  Floor floor;
   // Irradiance added to every light sensor, unattenuated and never occluded: the ambient of a
   // background light (Webots' TexturedBackgroundLight has ambientIntensity 1, which the R2022b
   // e-puck light table was calibrated for).
@@ -169,8 +191,11 @@ class World {
   // Whether the straight segment between two points crosses a box.
   bool segmentBlocked(double x0_m, double y0_m, double x1_m, double y1_m) const;
 
- private:
+  // The world's state, defined in the simulator's private sources (its built-in sensor types
+  // reach it through their SensingContext).
   struct Impl;
+
+ private:
   std::unique_ptr<Impl> impl_;
 };
 

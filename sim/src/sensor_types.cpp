@@ -1,0 +1,50 @@
+// The registry of sensor types (sensor_type.h), with the built-in ones.
+#include <algorithm>
+#include <stdexcept>
+
+#include "vehicles/sim/sensor_type.h"
+
+namespace vehicles::sim {
+
+void SensorTypes::add(SensorType type) {
+  if (type.name.empty()) throw std::logic_error("a sensor type needs a name");
+  if (types_.count(type.name)) {
+    throw std::logic_error("sensor type \"" + type.name + "\" is registered twice");
+  }
+  if (!type.stimulus) {
+    throw std::logic_error("sensor type \"" + type.name + "\" has no stimulus function");
+  }
+  for (const ParamSpec& p : type.params) {
+    const auto& common = commonGroupKeys();
+    if (std::find(common.begin(), common.end(), p.name) != common.end()) {
+      throw std::logic_error("sensor type \"" + type.name + "\" declares parameter \"" + p.name +
+                             "\", a key every sensor group has");
+    }
+  }
+  std::string name = type.name;
+  types_.emplace(std::move(name), std::move(type));
+}
+
+const SensorType* SensorTypes::find(std::string_view name) const {
+  const auto it = types_.find(name);
+  return it == types_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> SensorTypes::names() const {
+  std::vector<std::string> out;
+  for (const auto& [name, type] : types_) out.push_back(name);
+  return out;
+}
+
+SensorTypes& sensorTypes() {
+  static SensorTypes types = [] {
+    SensorTypes t;
+    t.add(proximitySensorType());
+    t.add(lightSensorType());
+    t.add(groundSensorType());
+    return t;
+  }();
+  return types;
+}
+
+}  // namespace vehicles::sim
