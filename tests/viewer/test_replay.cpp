@@ -175,3 +175,34 @@ TEST_CASE("snapshot: one robot disc per robot at the frame's pose", "[viewer]") 
   CHECK_THROWS_AS(viewer::snapshotSvg(replay, {.frame = 3, .trail_from = 4}),
                   std::invalid_argument);
 }
+
+TEST_CASE("replay: the floor's patches and the robots' lamps are in the document and the snapshot",
+          "[viewer]") {
+  const sim::Scenario scenario = sim::loadScenario(
+      std::string(VEHICLES_SOURCE_DIR) + "/configs/examples/ground_patches.json", 1, 0.1);
+  sim::World world = sim::buildWorld(scenario, registry());
+  viewer::Replay replay(world, 1);
+  viewer::Recorder recorder(replay, 1);
+  world.addObserver(&recorder);
+  world.step();
+  const Json doc = replay.panel("", Json::object(), nullptr);
+  REQUIRE(doc.contains("floor"));
+  REQUIRE(doc["floor"]["patches"].size() == 3);
+  CHECK(doc["floor"]["patches"][2]["radius_m"] == 0.15);
+  CHECK(doc["floor"]["patches"][2]["grey"] == 0.0);
+  const std::string svg = viewer::snapshotSvg(replay, {.frame = 0, .trail_from = 0});
+  std::size_t patches = 0;
+  for (std::size_t at = svg.find("class=\"floor-patch\""); at != std::string::npos;
+       at = svg.find("class=\"floor-patch\"", at + 1)) {
+    ++patches;
+  }
+  CHECK(patches == 3);
+  // A plain white floor adds nothing; lamps are listed per robot.
+  const sim::Scenario lamps = sim::loadScenario(
+      std::string(VEHICLES_SOURCE_DIR) + "/configs/examples/lamps_chase.json", 1, 0.1);
+  sim::World lit = sim::buildWorld(lamps, registry());
+  viewer::Replay lamp_replay(lit, 1);
+  const Json lamp_doc = lamp_replay.panel("", Json::object(), nullptr);
+  CHECK_FALSE(lamp_doc.contains("floor"));
+  CHECK(lamp_doc["robots"][0]["lamp_intensity"] == 0.01);
+}

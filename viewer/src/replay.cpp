@@ -65,7 +65,8 @@ Replay::Replay(const sim::World& world, std::uint64_t every)
           {{"name", r.model->name}, {"radius_m", r.model->body_radius_m}, {"sensors", sensors}});
       radius_m_.push_back(r.model->body_radius_m);
     }
-    robots_.push_back({it->second, r.model->radio.enabled ? r.model->radio.range_m : 0.0});
+    robots_.push_back({it->second, r.model->radio.enabled ? r.model->radio.range_m : 0.0,
+                       r.model->lamp ? r.model->lamp->intensity : -1.0});
   }
   // A group's size is the largest of the models that have it.
   readings_.resize(groups_.names.size());
@@ -289,8 +290,10 @@ Json Replay::panel(const std::string& label, const Json& source, const Json& rec
     lights.push_back({{"x_m", l.x_m}, {"y_m", l.y_m}, {"z_m", l.z_m}, {"intensity", l.intensity}});
   }
   for (std::size_t r = 0; r < robots_.size(); ++r) {
-    robots.push_back(
-        {{"id", r}, {"model", robots_[r].model}, {"radio_range_m", robots_[r].radio_range_m}});
+    Json robot = {
+        {"id", r}, {"model", robots_[r].model}, {"radio_range_m", robots_[r].radio_range_m}};
+    if (robots_[r].lamp_intensity >= 0) robot["lamp_intensity"] = robots_[r].lamp_intensity;
+    robots.push_back(std::move(robot));
   }
   for (std::size_t g = 0; g < readings_.size(); ++g) {
     const Readings& r = readings_[g];
@@ -303,44 +306,60 @@ Json Replay::panel(const std::string& label, const Json& source, const Json& rec
     }
     readings.push_back(std::move(entry));
   }
-  return {{"label", label},
-          {"source", source},
-          {"record", record},
-          {"arena", {{"width_m", def_.width_m}, {"height_m", def_.height_m}}},
-          {"boxes", boxes},
-          {"lights", lights},
-          {"dt_s", dt_s_},
-          {"every", every_},
-          {"models", models_},
-          {"robots", robots},
-          {"states", states_.names},
-          {"behaviors", behaviors_.names},
-          {"groups", groups_.names},
-          {"payloads", payloads_.names},
-          {"flags", flags_.names},
-          {"frames", frames()},
-          {"count", robots_.size()},
-          {"tick", column(ticks_)},
-          {"pose", column(pose_)},
-          {"command", column(command_)},
-          {"state", column(state_)},
-          {"winner", column(winner_)},
-          {"activation", column(activation)},
-          {"share", column(share)},
-          {"readings", readings},
-          {"flag_bits", column(flag_bits_)},
-          {"inbox",
-           {{"offset", column(inbox_offset_)},
-            {"sender", column(inbox_sender_)},
-            {"payload", column(inbox_payload_)},
-            {"channel", column(inbox_channel_)},
-            {"distance_m", column(inbox_distance_m_)}}},
-          {"events",
-           {{"tick", column(event_tick_)},
-            {"robot", column(event_robot_)},
-            {"kind", column(event_kind_)},
-            {"a", column(event_a_)},
-            {"b", column(event_b_)}}}};
+  Json document = {{"label", label},
+                   {"source", source},
+                   {"record", record},
+                   {"arena", {{"width_m", def_.width_m}, {"height_m", def_.height_m}}},
+                   {"boxes", boxes},
+                   {"lights", lights},
+                   {"dt_s", dt_s_},
+                   {"every", every_},
+                   {"models", models_},
+                   {"robots", robots},
+                   {"states", states_.names},
+                   {"behaviors", behaviors_.names},
+                   {"groups", groups_.names},
+                   {"payloads", payloads_.names},
+                   {"flags", flags_.names},
+                   {"frames", frames()},
+                   {"count", robots_.size()},
+                   {"tick", column(ticks_)},
+                   {"pose", column(pose_)},
+                   {"command", column(command_)},
+                   {"state", column(state_)},
+                   {"winner", column(winner_)},
+                   {"activation", column(activation)},
+                   {"share", column(share)},
+                   {"readings", readings},
+                   {"flag_bits", column(flag_bits_)},
+                   {"inbox",
+                    {{"offset", column(inbox_offset_)},
+                     {"sender", column(inbox_sender_)},
+                     {"payload", column(inbox_payload_)},
+                     {"channel", column(inbox_channel_)},
+                     {"distance_m", column(inbox_distance_m_)}}},
+                   {"events",
+                    {{"tick", column(event_tick_)},
+                     {"robot", column(event_robot_)},
+                     {"kind", column(event_kind_)},
+                     {"a", column(event_a_)},
+                     {"b", column(event_b_)}}}};
+  // The floor, when it is not plain white (documents of worlds without one stay as they were).
+  const sim::Floor& floor = def_.floor;
+  if (floor.grey != 1.0 || !floor.patches.empty()) {
+    Json patches = Json::array();
+    for (const sim::FloorPatch& p : floor.patches) {
+      patches.push_back({{"x_m", p.x_m},
+                         {"y_m", p.y_m},
+                         {"yaw_rad", p.yaw_rad},
+                         {"size_x_m", p.size_x_m},
+                         {"size_y_m", p.size_y_m},
+                         {"radius_m", p.radius_m},
+                         {"grey", p.grey}});
+    }
+    document["floor"] = {{"grey", floor.grey}, {"patches", patches}};
+  }
+  return document;
 }
 
 void Recorder::onStep(const sim::World& world) {

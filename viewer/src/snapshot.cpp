@@ -87,6 +87,32 @@ std::string snapshotSvg(const Replay& replay, const SnapshotDef& def) {
       "<rect class=\"arena\" x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"#fbfbf8\" "
       "stroke=\"#000\" stroke-width=\"2\" vector-effect=\"non-scaling-stroke\"/>\n",
       w.width_m, w.height_m);
+  // The floor's grey levels (which ground sensors read), as greys: printed in black and white
+  // they are what they are.
+  const auto grey = [](double g) {
+    const int v = static_cast<int>(std::lround(58 + (251 - 58) * std::clamp(g, 0.0, 1.0)));
+    return fmt::format("#{0:02x}{0:02x}{0:02x}", v);
+  };
+  if (w.floor.grey != 1.0) {
+    svg += fmt::format(
+        "<rect class=\"floor\" x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"{}\"/>\n",
+        w.width_m, w.height_m, grey(w.floor.grey));
+  }
+  for (const sim::FloorPatch& p : w.floor.patches) {
+    if (p.radius_m > 0) {
+      svg += fmt::format(
+          "<circle class=\"floor-patch\" cx=\"{:.5f}\" cy=\"{:.5f}\" r=\"{:.5f}\" "
+          "fill=\"{}\"/>\n",
+          p.x_m, p.y_m, p.radius_m, grey(p.grey));
+    } else {
+      svg += fmt::format(
+          "<rect class=\"floor-patch\" x=\"{:.5f}\" y=\"{:.5f}\" width=\"{:.5f}\" "
+          "height=\"{:.5f}\" transform=\"translate({:.5f} {:.5f}) rotate({:.4f})\" "
+          "fill=\"{}\"/>\n",
+          -p.size_x_m / 2, -p.size_y_m / 2, p.size_x_m, p.size_y_m, p.x_m, p.y_m,
+          p.yaw_rad * 180.0 / std::numbers::pi, grey(p.grey));
+    }
+  }
   for (const sim::Light& l : w.lights) {
     // The glow's radius grows with the square root of the intensity (its area with the
     // intensity), within a tenth and a third of the arena's smaller side.

@@ -74,6 +74,7 @@ function decodePanel(p, index) {
     arena: p.arena,
     boxes: p.boxes || [],
     lights: p.lights || [],
+    floor: p.floor || null,
     dt: p.dt_s,
     every: p.every || 1,
     models: p.models || [],

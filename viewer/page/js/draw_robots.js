@@ -77,6 +77,27 @@ function drawSelection(v) {
   ctx.stroke();
 }
 
+// The lamps robots carry: a glow around each lamp-carrying robot, sized by the lamp's intensity
+// as a fixed light's is.
+function drawLamps(v) {
+  const {ctx, P, drawn, s} = v;
+  const lit = P.robots.filter((r) => r.lamp_intensity !== undefined);
+  if (!lit.length) return;
+  const maxI = Math.max(...lit.map((r) => r.lamp_intensity), 1e-12);
+  const base = 0.08 * Math.min(P.arena.width_m, P.arena.height_m);
+  for (const robot of lit) {
+    const r = robot.id, x = drawn.px[r], y = drawn.py[r];
+    const R = Math.max(drawn.pr[r] * 1.8, base * Math.sqrt(robot.lamp_intensity / maxI) * s);
+    const g = ctx.createRadialGradient(x, y, drawn.pr[r] * 0.5, x, y, R);
+    g.addColorStop(0, 'rgba(255, 200, 40, 0.6)');
+    g.addColorStop(1, 'rgba(255, 220, 90, 0)');
+    ctx.fillStyle = g;
+    ctx.beginPath();
+    ctx.arc(x, y, R, 0, 2 * Math.PI);
+    ctx.fill();
+  }
+}
+
 function drawPanel(v, f) {
   const {ctx} = v;
   if (v.w < 2 || v.h < 2) return;
@@ -84,6 +105,7 @@ function drawPanel(v, f) {
   let rayLabels = null;
   placeRobots(v, f);
   drawStatic(v);
+  drawFloor(v);
   if (layers.range) drawRangeCircles(v);
   if (layers.trails) drawTrails(v, f);
   drawBoxes(v);
@@ -98,6 +120,7 @@ function drawPanel(v, f) {
     ctx.restore();
   }
   if (layers.messages) drawMessages(v, f);
+  drawLamps(v);
   drawRobots(v, f);
   if (layers.light) drawLightReadings(v, f);
   drawSelection(v);

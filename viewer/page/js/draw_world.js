@@ -43,6 +43,47 @@ function drawStatic(v) {
   }
 }
 
+// A grey level of the floor (0 black, 1 white) as the arena's colour: white is the arena's
+// usual off-white, black a dark slate, so that the robots' colours stay readable on both.
+function floorColour(grey) {
+  const g = Math.min(1, Math.max(0, grey));
+  const mix = (dark, light) => Math.round(dark + (light - dark) * g);
+  return `rgb(${mix(58, 251)}, ${mix(62, 251)}, ${mix(70, 248)})`;
+}
+
+// The floor's grey level and its patches (which ground sensors read), under everything else.
+function drawFloor(v) {
+  const {ctx, P, s, ox, oy} = v;
+  const floor = P.floor;
+  if (!floor) return;
+  const W = P.arena.width_m, H = P.arena.height_m;
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(ox, oy - H * s, W * s, H * s);
+  ctx.clip();
+  if (floor.grey !== 1) {
+    ctx.fillStyle = floorColour(floor.grey);
+    ctx.fillRect(ox, oy - H * s, W * s, H * s);
+  }
+  for (const p of floor.patches || []) {
+    ctx.beginPath();
+    if (p.radius_m > 0) {
+      ctx.arc(ox + p.x_m * s, oy - p.y_m * s, p.radius_m * s, 0, 2 * Math.PI);
+    } else {
+      const c = Math.cos(p.yaw_rad || 0), sn = Math.sin(p.yaw_rad || 0);
+      const hx = p.size_x_m / 2, hy = p.size_y_m / 2;
+      [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]].forEach(([u, w], i) => {
+        const x = ox + (p.x_m + c * u - sn * w) * s, y = oy - (p.y_m + sn * u + c * w) * s;
+        if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+      });
+      ctx.closePath();
+    }
+    ctx.fillStyle = floorColour(p.grey);
+    ctx.fill();
+  }
+  ctx.restore();
+}
+
 function drawBoxes(v) {
   const {ctx, P, s, ox, oy} = v;
   if (!P.boxes.length) return;

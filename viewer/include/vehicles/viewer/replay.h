@@ -55,6 +55,7 @@ class Replay {
   struct RobotInfo {
     int model = 0;
     double radio_range_m = -1.0;
+    double lamp_intensity = -1.0;  // -1: carries no lamp
   };
   struct Share {             // one evaluated behaviour of one robot in one frame
     std::uint32_t slot = 0;  // frame * robots + robot
