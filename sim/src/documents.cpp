@@ -18,12 +18,13 @@ DocumentKind documentKind(const Json& document, const std::string& file) {
       return DocumentKind::Controller;
     }
     if (document.contains("ticks")) return DocumentKind::PerceptScript;
-    if (document.contains("sensors")) return DocumentKind::RobotModel;
+    if (document.contains("sensors") || document.contains("base")) return DocumentKind::RobotModel;
   }
-  throw ConfigError(file, "",
-                    "a vehicle (\"controller\"), a controller (\"arbiter\"), a percept script "
-                    "(\"ticks\"), a robot model (\"sensors\") or a scenario (\"arena\")",
-                    describe(document));
+  throw ConfigError(
+      file, "",
+      "a vehicle (\"controller\"), a controller (\"arbiter\"), a percept script "
+      "(\"ticks\"), a robot model (\"sensors\" or \"base\") or a scenario (\"arena\")",
+      describe(document));
 }
 
 std::string validateFile(const std::string& path, const Registry& registry) {

@@ -207,7 +207,17 @@ Json withBase(const Json& document, const std::string& file, int depth,
                       "a deeper chain (is it a cycle?)");
   }
   const std::string path = detail::resolve(file, name);
-  Json base = loadJsonFile(path);
+  Json base;
+  try {
+    base = loadJsonFile(path);
+  } catch (const ConfigError& e) {
+    if (e.pointer().empty() && e.file() == path) {
+      // (a file that cannot be read is the mistake of the key that names it)
+      throw ConfigError(file, "/base", "a robot model file to start from (" + e.expected() + ")",
+                        path + ": " + e.found());
+    }
+    throw;
+  }
   if (!base.is_object()) throw ConfigError(path, "", "a robot model object", describe(base));
   try {
     base = withBase(base, path, depth + 1, origin);

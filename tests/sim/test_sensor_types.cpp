@@ -4,6 +4,8 @@
 // may start from a base model.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "sim_support.h"
@@ -16,6 +18,7 @@ using namespace vehicles::sim;
 using namespace vehicles::simtest;
 using Catch::Contains;
 using Catch::Matchers::WithinAbs;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -180,5 +183,36 @@ TEST_CASE("sensor types: a robot model starts from a base, and a base's mistake 
     CHECK(e.pointer() == "/body_radius_m");
   }
   derived = {{"base", "no_such_model.json"}};
-  CHECK_THROWS_WITH(robotModelFromJson(derived, ground), Contains("no_such_model.json"));
+  try {
+    robotModelFromJson(derived, ground);
+    FAIL("a missing base was accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == ground);
+    CHECK(e.pointer() == "/base");
+    CHECK_THAT(e.found(), Contains("no_such_model.json"));
+  }
+  // A mistake in a key that came from the base is reported in the base's file; one in the
+  // derived file's own group, in that file.
+  const fs::path dir = fs::temp_directory_path() / "vehicles_test_base_model";
+  fs::create_directories(dir);
+  Json base = loadJsonFile(kSource + "/configs/robots/epuck.json");
+  base["radio"]["channel"] = "one";
+  std::ofstream(dir / "base.json") << base.dump();
+  const std::string derived_file = (dir / "derived.json").string();
+  try {
+    robotModelFromJson({{"base", "base.json"}, {"name", "derived"}}, derived_file);
+    FAIL("a bad channel in the base was accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == (dir / "base.json").string());
+    CHECK(e.pointer() == "/radio/channel");
+  }
+  try {
+    robotModelFromJson({{"base", "base.json"}, {"sensors", {{"light", {{"kind", "light"}}}}}},
+                       derived_file);
+    FAIL("a group without its table was accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == derived_file);
+    CHECK(e.pointer() == "/sensors/light/lookup_table");
+  }
+  fs::remove_all(dir);
 }
