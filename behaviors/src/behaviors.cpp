@@ -76,7 +76,7 @@ Proposal Wiring::step(const Percept& percept) {
                             std::equal(g.y_m.begin(), g.y_m.end(), pose_cache_.begin());
     if (!same_poses) {
       const auto weights = poseWeights(g, def_.crossed, def_.excitatory, def_.sensor);
-      pose_cache_ = g.y_m.vector();
+      pose_cache_.assign(g.y_m.begin(), g.y_m.end());
       pose_cache_.insert(pose_cache_.end(), weights[0].begin(), weights[0].end());
       pose_cache_.insert(pose_cache_.end(), weights[1].begin(), weights[1].end());
     }

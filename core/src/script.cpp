@@ -8,15 +8,15 @@ namespace vehicles {
 
 namespace {
 
-std::vector<double> readValues(const Json& v, const JsonPointer& at, std::size_t size, double min,
-                               double max) {
+PerSensor readValues(const Json& v, const JsonPointer& at, std::size_t size, double min,
+                     double max) {
   if (!v.is_array() || (size && v.size() != size)) {
     throw ConfigError("", at.to_string(),
                       size ? "an array of " + std::to_string(size) + " numbers"
                            : std::string("an array of numbers"),
                       describe(v));
   }
-  std::vector<double> out;
+  PerSensor out;
   for (std::size_t i = 0; i < v.size(); ++i) out.push_back(readNumber(v[i], at / i, min, max));
   return out;
 }
@@ -78,10 +78,10 @@ std::vector<Percept> perceptsFromScript(const Json& script, const std::string& f
       const std::size_t n = g.yaw_rad.size();
       g.y_m = item.value().contains("y_m")
                   ? readValues(item.value()["y_m"], at / "y_m", n, -big, big)
-                  : std::vector<double>(n, 0.0);
+                  : PerSensor(n, 0.0);
       g.x_m = item.value().contains("x_m")
                   ? readValues(item.value()["x_m"], at / "x_m", n, -big, big)
-                  : std::vector<double>(n, 0.0);
+                  : PerSensor(n, 0.0);
       g.value.assign(n, 0.0);
       g.raw.assign(n, 0.0);
       base.groups[item.key()] = std::move(g);

@@ -56,7 +56,8 @@ Json traceRobot(const World& world, int id) {
   }
   Json sensors = Json::object();
   for (const auto& [name, group] : r.percept.groups) {
-    sensors[name] = {{"value", group.value.vector()}, {"raw", group.raw.vector()}};
+    sensors[name] = {{"value", std::vector<double>(group.value.begin(), group.value.end())},
+                     {"raw", std::vector<double>(group.raw.begin(), group.raw.end())}};
   }
   Json inbox = Json::array();
   for (const Message& m : r.percept.inbox) {

@@ -148,17 +148,22 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
           "\" lacks (it has: " + (have.empty() ? std::string("none") : joinNames(have)) + ")");
     }
   }
+  // The robot's per-sensor values in the world's store, a run starting on a cache line, in the
+  // model's group order (value, raw and the poses of each group in turn).
+  const SensorStore::Mark per_sensor_before = s.per_sensor.mark();
+  s.per_sensor.alignNext();
   RobotState r{model, std::move(controller), pose, {}, {}, {}, {}, false};
   for (const auto& g : model->groups) {
-    SensorGroup out;
-    for (const auto& sp : g.sensors) {
-      out.x_m.push_back(sp.x_m);
-      out.y_m.push_back(sp.y_m);
-      out.yaw_rad.push_back(sp.yaw_rad);
+    const std::size_t n = g.sensors.size();
+    std::pmr::memory_resource* const store = &s.per_sensor;
+    SensorGroup out{PerSensor(n, 0.0, store), PerSensor(n, g.raw_none, store),
+                    PerSensor(n, 0.0, store), PerSensor(n, 0.0, store), PerSensor(n, 0.0, store)};
+    for (std::size_t k = 0; k < n; ++k) {
+      out.x_m[k] = g.sensors[k].x_m;
+      out.y_m[k] = g.sensors[k].y_m;
+      out.yaw_rad[k] = g.sensors[k].yaw_rad;
     }
-    out.value.assign(g.sensors.size(), 0.0);
-    out.raw.assign(g.sensors.size(), g.raw_none);
-    r.percept.groups[g.name] = std::move(out);
+    r.percept.groups.emplace(g.name, std::move(out));  // (a move keeps the store)
   }
   s.robots.push_back(std::move(r));
   s.previous.push_back(pose);
@@ -190,13 +195,8 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     }
   }
   s.robot_constants.push_back(&consts);
-  const SensorStore::Mark per_sensor_before = s.per_sensor.mark();
-  s.per_sensor.alignNext();
   for (const auto& g : model->groups) {
-    SensorGroup& out = s.robots.back().percept.groups[g.name];
-    for (PerSensor* v : {&out.value, &out.raw, &out.x_m, &out.y_m, &out.yaw_rad}) {
-      v->lend(s.per_sensor.take(v->size()));
-    }
+    SensorGroup& out = s.robots.back().percept.groups.find(g.name)->second;
     s.group_slots.push_back({&out, out.raw.data(), out.value.data(), out.size()});
   }
   s.group_begin.push_back(s.group_slots.size());

@@ -45,6 +45,8 @@ inline Event& appendEvent(std::vector<Event>& log, Event::Kind kind, std::uint64
 }
 
 struct World::Impl {
+  // Where every robot's per-sensor values live (declared first: it outlives the percepts).
+  detail::SensorStore per_sensor;
   WorldDef def;
   std::vector<RobotState> robots;
   std::vector<Observer*> observers;
@@ -93,7 +95,6 @@ struct World::Impl {
     std::size_t count;  // sensors (the size of raw and value)
   };
   std::vector<GroupSlot> group_slots;
-  detail::SensorStore per_sensor;  // lent to every robot's percept groups (readings and poses)
   std::vector<std::size_t> group_begin = {0};  // size robots + 1
   const GroupSlot* groupsOf(std::size_t i) const { return group_slots.data() + group_begin[i]; }
   std::size_t groupCount(std::size_t i) const { return group_begin[i + 1] - group_begin[i]; }

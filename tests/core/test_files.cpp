@@ -123,12 +123,12 @@ TEST_CASE("percept scripts hold values, repeat ticks and deliver each inbox once
   CHECK(percepts[0].robot_id == 3);
   CHECK(percepts[0].seed == 9);
   CHECK(percepts[1].inbox.size() == 1);
-  CHECK(percepts[2].group("light").value == std::vector<double>{0.2, 0.4});  // held
+  CHECK(percepts[2].group("light").value == PerSensor{0.2, 0.4});  // held
   REQUIRE(percepts[2].inbox.size() == 1);
   CHECK(percepts[2].inbox[0] == Message{1, "ok", 4, 0.3});
   CHECK(percepts[3].inbox.empty());
-  CHECK(percepts[3].group("light").raw == std::vector<double>{0, 4095});
-  CHECK(percepts[0].group("light").raw == std::vector<double>{0.2, 0.4});
+  CHECK(percepts[3].group("light").raw == PerSensor{0, 4095});
+  CHECK(percepts[0].group("light").raw == PerSensor{0.2, 0.4});
 }
 
 TEST_CASE("percept script errors point at the tick", "[files]") {

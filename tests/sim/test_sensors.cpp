@@ -693,11 +693,11 @@ TEST_CASE("proximity readings agree with casting every ray through the whole wor
 
 TEST_CASE("every robot's readings are where its percept reads them, after refused robots too",
           "[sensors]") {
-  // The world lends each robot's per-sensor lists (readings and sensor poses) storage in one
-  // array (PerSensor::lend), taking it back when addRobot refuses a robot. The same e-pucks
-  // (with noise) sensed in a world where every third robot followed a refused one, and in one
-  // without the refused robots: the same readings, bit for bit, each list in storage of its
-  // own, and the poses of the model.
+  // The world keeps each robot's per-sensor lists (readings and sensor poses) in one run of its
+  // store (PerSensor's memory resource), and takes back what a refused robot took. The same
+  // e-pucks (with noise) sensed in a world where every third robot followed a refused one, and
+  // in one without the refused robots: the same readings, bit for bit, each list in storage of
+  // its own, a robot's lists one after the other, and the poses of the model.
   const auto model =
       makeModel(loadJsonFile(std::string(VEHICLES_SOURCE_DIR) + "/configs/robots/epuck.json"));
   WorldDef def = worldDef(2.0, 2.0, {boxAt(1.0, 1.7, 0.2, 0.05)});
@@ -724,7 +724,7 @@ TEST_CASE("every robot's readings are where its percept reads them, after refuse
   REQUIRE(refusing.robotCount() == 100);
   const Percept before = refusing.robot(7).percept;  // a copy owns its values
   std::vector<std::pair<const double*, const double*>> ranges;
-  int differing = 0, lent = 0, compared = 0;
+  int differing = 0, adjacent = 0, compared = 0;
   for (int tick = 0; tick < 3; ++tick) {
     plain.step();
     refusing.step();
@@ -732,9 +732,11 @@ TEST_CASE("every robot's readings are where its percept reads them, after refuse
     for (int i = 0; i < 100; ++i) {
       for (const auto& [name, g] : refusing.robot(i).percept.groups) {
         const SensorGroup& p = plain.robot(i).percept.group(name);
+        const double* last_end = nullptr;
         for (const PerSensor* r : {&g.value, &g.raw, &g.x_m, &g.y_m, &g.yaw_rad}) {
-          lent += r->lent();
-          ranges.emplace_back(r->begin(), r->end());
+          adjacent += r->data() == last_end;
+          last_end = r->data() + r->size();
+          ranges.emplace_back(r->data(), r->data() + r->size());
         }
         for (std::size_t n = 0; n < g.size(); ++n) {
           ++compared;
@@ -753,7 +755,7 @@ TEST_CASE("every robot's readings are where its percept reads them, after refuse
   }
   CHECK(compared == 3 * 100 * 16);
   CHECK(differing == 0);
-  CHECK(lent == 3 * 100 * 2 * 5);
+  CHECK(adjacent == 3 * 100 * 2 * 4);  // each group's five lists in a row
   std::sort(ranges.begin(), ranges.end());
   int overlapping = 0;
   for (std::size_t k = 1; k < ranges.size(); ++k)

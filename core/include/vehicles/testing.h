@@ -40,8 +40,8 @@ class PerceptBuilder {
   // Sets normalised values (raw = value).
   PerceptBuilder& values(const std::string& group, const std::vector<double>& values) {
     SensorGroup& g = require(group);
-    g.value = values;
-    g.raw = values;
+    g.value.assign(values.begin(), values.end());
+    g.raw.assign(values.begin(), values.end());
     return *this;
   }
 
