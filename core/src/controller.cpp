@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "vehicles/core/controller_hints.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/files.h"
 #include "vehicles/core/prefetch.h"
@@ -442,8 +443,8 @@ void Controller::step(const Percept& percept, Decision& out) {
   }
 }
 
-void Controller::prefetch(int stage) const {
-  const Impl& s = *impl_;
+void detail::ControllerHints::prefetch(const Controller& controller, int stage) {
+  const Controller::Impl& s = *controller.impl_;
   if (stage <= 0) {
     // The part every tick reads (see Impl).
     const auto* begin = reinterpret_cast<const char*>(&s);

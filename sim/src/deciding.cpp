@@ -2,6 +2,7 @@
 // its own decision); state changes and sent messages become events, merged in robot order so
 // that the log never depends on the thread count.
 #include "prefetch_ahead.h"
+#include "vehicles/core/controller_hints.h"
 #include "vehicles/core/prefetch.h"
 #include "world_state.h"
 
@@ -43,7 +44,7 @@ void World::Impl::decideAll() {
 
 void World::Impl::prefetchDecide(std::size_t i, int stage) const {
   const RobotState& r = robots[i];
-  r.controller.prefetch(stage);
+  vehicles::detail::ControllerHints::prefetch(r.controller, stage);
   if (stage == 1) {
     for (std::size_t k = 0; k < groupCount(i); ++k) {
       prefetchBytes(groupsOf(i)[k].group, sizeof(SensorGroup));

@@ -5,6 +5,7 @@
 #include "../rig.h"
 #include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
+#include "vehicles/core/controller_hints.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/testing.h"
 
@@ -193,9 +194,9 @@ TEST_CASE("prefetch hints change no decision and step nothing", "[controller]") 
   Controller plain = f.build(config);
   const Percept percept = testing::PerceptBuilder().build();
   for (int tick = 0; tick < 3; ++tick) {
-    for (int stage = 0; stage < 3; ++stage) hinted.prefetch(stage);
+    for (int stage = 0; stage < 3; ++stage) detail::ControllerHints::prefetch(hinted, stage);
     const int calls_a = f.calls("a"), calls_b = f.calls("b");
-    for (int stage = 0; stage < 3; ++stage) hinted.prefetch(stage);
+    for (int stage = 0; stage < 3; ++stage) detail::ControllerHints::prefetch(hinted, stage);
     CHECK(f.calls("a") == calls_a);
     CHECK(f.calls("b") == calls_b);
     const Decision h = hinted.step(percept);

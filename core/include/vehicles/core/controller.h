@@ -20,6 +20,10 @@ struct Decision {
   std::vector<StateChange> state_changes;   // state-machine transitions this tick
 };
 
+namespace detail {
+struct ControllerHints;
+}
+
 class Controller {
  public:
   // Builds a controller from {"behaviors": {name: node, ...}, "arbiter": entry}. where is the
@@ -39,14 +43,6 @@ class Controller {
   // replaced; if the step throws, out is left valid but unspecified.
   void step(const Percept& percept, Decision& out);
   void reset();
-  // A hint, changing no result: asks the processor to start loading the state the next step()
-  // reads, so that a host stepping many controllers in turn need not wait for each one's
-  // state, scattered over the heap (the simulator at 10,000 robots decides in about half the
-  // time). In three stages, each reading only what the one before asked for: stage 0 the
-  // controller's own object, 1 its array of nodes' objects and cached results, 2 the behaviour
-  // and arbiter objects and the cached traces. Call stage 0 for the controller three ahead,
-  // stage 1 for the one two ahead and stage 2 for the next.
-  void prefetch(int stage) const;
 
   // Current state of every state machine, "name=state" joined by ", " (just "state" when there
   // is one); "" when there is none.
@@ -61,6 +57,7 @@ class Controller {
   const Memory& memory() const;
 
  private:
+  friend struct detail::ControllerHints;  // (cache hints for hosts: core/internal/)
   struct Impl;
   explicit Controller(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
