@@ -5,7 +5,8 @@
 // full step timed phase by phase (sense, decide, act: nanoseconds per robot-step). Each
 // iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds). Last, setting such a
 // world up (generation and building) for N = 1000 ... 100000, in robots per second; and the
-// cost per robot-step at 10,000 robots over that at 10, both timed side by side (scaling).
+// cost per robot-step at 10,000 robots over that at 10, both timed side by side (scaling), and
+// two threads against one at 10,000 robots, timed side by side (threads).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -22,12 +23,13 @@ namespace {
 using namespace vehicles;
 using namespace vehicles::sim;
 
-// The benchmark world, or with radio its variant where every robot sends every tick.
-World makeWorld(int robots, bool radio) {
+// The benchmark world, or with radio its variant where every robot sends every tick, stepped
+// on `threads` threads.
+World makeWorld(int robots, bool radio, int threads = 1) {
   static const Registry registry = builtinRegistry();
   const std::string root = VEHICLES_SOURCE_DIR;
-  const Json scenario =
-      radio ? bench::radioScenario(robots, root) : bench::benchScenario(robots, root);
+  Json scenario = radio ? bench::radioScenario(robots, root) : bench::benchScenario(robots, root);
+  scenario["threads"] = threads;
   return buildWorld(scenarioFromJson(scenario, root + "/bench/scene.json"), registry);
 }
 
@@ -149,6 +151,36 @@ void scaling(benchmark::State& state) {
   state.counters["ratio"] = large / small;
 }
 
+// Two threads against one at 10,000 robots: two copies of the benchmark world, one stepped on
+// one thread and one on two, in alternating chunks of 10 ticks (ticks 20 to 119 of each), so
+// that the machine's drifting speed is the same for both. The copies stay alike (results do not
+// depend on the thread count), so both time the same work.
+void threads(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  constexpr int kRobots = 10000, kChunks = 10;
+  const auto timed = [](World& world, int steps) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < steps; ++k) world.step();
+    return std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  };
+  double one_ns = 0.0, two_ns = 0.0;
+  for (auto _ : state) {
+    World one = makeWorld(kRobots, false, 1), two = makeWorld(kRobots, false, 2);
+    for (int k = 0; k < kWarmUpSteps; ++k) {
+      one.step();
+      two.step();
+    }
+    for (int chunk = 0; chunk < kChunks; ++chunk) {
+      one_ns += timed(one, kTimedSteps / kChunks);
+      two_ns += timed(two, kTimedSteps / kChunks);
+    }
+  }
+  const double steps = static_cast<double>(state.iterations()) * kTimedSteps * kRobots;
+  state.counters["ns_1_thread"] = one_ns / steps;
+  state.counters["ns_2_threads"] = two_ns / steps;
+  state.counters["speedup"] = one_ns / two_ns;
+}
+
 // Setting a world up: the scenario with its generated placements, then the world built from it
 // (robot models, controllers, grids), in robots per second.
 void buildAll(benchmark::State& state) {
@@ -173,5 +205,6 @@ BENCHMARK(radioStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::
 BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(phases)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(scaling)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(threads)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(buildAll)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
