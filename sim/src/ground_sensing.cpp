@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robot_sensing.h"
 #include "vehicles/core/errors.h"
-#include "world_state.h"
 
 namespace vehicles::sim {
 

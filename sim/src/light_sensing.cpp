@@ -3,7 +3,7 @@
 // a box stands between the sensor and the light. The boxes that may do so come from the
 // occluder index (light_index.cpp), and a box that cut the robot off from a light last tick is
 // tried first.
-#include "world_state.h"
+#include "robot_sensing.h"
 
 namespace vehicles::sim {
 

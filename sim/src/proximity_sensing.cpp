@@ -3,8 +3,8 @@
 // what the robot's rays may reach (gathered once per robot from the grids).
 #include <numbers>
 
+#include "robot_sensing.h"
 #include "vehicles/core/errors.h"
-#include "world_state.h"
 
 namespace vehicles::sim {
 

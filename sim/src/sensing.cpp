@@ -4,9 +4,9 @@
 // ground_sensing.cpp, or a type registered elsewhere); the lookup table, the noise and
 // normalisation are the same for every type.
 #include "prefetch_ahead.h"
+#include "robot_sensing.h"
 #include "vehicles/core/prefetch.h"
 #include "vehicles/core/random.h"
-#include "world_state.h"
 
 namespace vehicles::sim {
 

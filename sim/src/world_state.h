@@ -12,6 +12,7 @@
 //   collisions.cpp         5. push-out from walls and boxes, pair separation, collision events
 //   world.cpp              6. observers; construction, adding robots, the tick
 //   world_queries.cpp      the public geometry queries (castRay, segmentBlocked)
+// (robot_sensing.h: the SensingContext a robot's sensing gives its groups' types)
 #pragma once
 
 #include <bit>
@@ -376,37 +377,6 @@ struct World::Impl {
   void beginTick();
   // --- phase 6: observers: the tick counted, then every observer told.
   void notifyObservers(const World& world);
-};
-
-// What one robot's sensing gives its groups' types: the world's state, the robot, its yaw's
-// cosine and sine, the scratch of what its sensors may meet (gathered once, on first need), and
-// the group being read.
-struct World::Impl::RobotSensing final : SensingContext {
-  RobotSensing(Impl& impl, std::size_t i, double c, double s, SenseScratch& near)
-      : impl(impl), i(i), c(c), s(s), near(near) {}
-  Impl& impl;
-  std::size_t i;
-  double c, s;
-  SenseScratch& near;
-  const SensorGroupModel* group = nullptr;
-  const GroupConstants* k = nullptr;
-  bool near_ready = false, occluders_ready = false;
-  std::uint32_t rays = 0;
-
-  Placed sensor(std::size_t n) const override {
-    const Pose& p = impl.robots[i].pose;
-    const GroupConstants::Placed q = k->place(n, p.x_m, p.y_m, c, s);
-    return {q.x, q.y, k->z[n], q.dx, q.dy};
-  }
-  const Pose& pose() const override { return impl.robots[i].pose; }
-  std::size_t robot() const override { return i; }
-  // (proximity_sensing.cpp, light_sensing.cpp, ground_sensing.cpp)
-  double castRay(double x, double y, double dx, double dy, double max_m, double z,
-                 double rise) const override;
-  double irradiance(double x, double y, double z, double nx, double ny,
-                    bool occlusion) const override;
-  double floorGrey(double x, double y) const override;
-  void* internal() const override { return const_cast<RobotSensing*>(this); }
 };
 
 }  // namespace vehicles::sim
