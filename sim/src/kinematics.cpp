@@ -10,9 +10,19 @@ namespace vehicles::sim {
 using namespace detail;
 
 void World::Impl::integrateAll() {
-  for (std::size_t i = 0; i < robots.size(); ++i) {
-    previous[i] = robots[i].pose;
-    integrate(i);
+  // Each robot's integration reads and writes only its own state (and the static boxes), so
+  // the robots may be integrated on any threads in any order. In a small world the threads'
+  // hand-over costs more than the work.
+  const auto range = [this](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      previous[i] = robots[i].pose;
+      integrate(i);
+    }
+  };
+  if (robots.size() >= kParallelKinematicsMinRobots) {
+    pool->run(robots.size(), range);
+  } else {
+    range(0, robots.size());
   }
 }
 

@@ -323,6 +323,8 @@ struct World::Impl {
 
   void integrate(std::size_t i);
   void integrateAll();  // every robot, its pose before kept in previous
+  // From this many robots integration runs on the thread pool (docs/performance.md).
+  static constexpr std::size_t kParallelKinematicsMinRobots = 256;
 
   // Pushes a robot out of walls and boxes; returns what it touched (-1 wall, -2 - box), or 0.
   int resolveStatic(RobotState& r) {

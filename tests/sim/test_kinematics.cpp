@@ -285,15 +285,48 @@ std::uint64_t goldenRun(int threads, bool profiling = false) {
 
 }  // namespace
 
-TEST_CASE("golden hash: 10^4 steps give the committed poses with 1 and 2 threads",
-          "[determinism]") {
+TEST_CASE("golden hash: 10^4 steps give the committed poses with 1 to 4 threads", "[determinism]") {
   const std::uint64_t one = goldenRun(1);
   const std::uint64_t two = goldenRun(2);
   CHECK(one == two);
+  CHECK(goldenRun(3) == one);
+  CHECK(goldenRun(4) == one);
   // Committed value; it changes only when the simulation's results change on purpose.
   CHECK(one == 0x945cbf426975e26eull);
   // Profiling times and counts the phases; it changes nothing.
   CHECK(goldenRun(2, true) == one);
+}
+
+TEST_CASE("a large world steps to the same poses and events on 1 to 4 threads", "[determinism]") {
+  // 600 robots: enough for the phases' large-world paths (prefetch hints from 256 robots,
+  // kinematics on the thread pool), the golden scenario's vehicle with its radio.
+  const std::string path = std::string(VEHICLES_SOURCE_DIR) + "/tests/sim/data/golden.json";
+  Json doc = loadJsonFile(path);
+  doc["arena"] = {{"width_m", 8.0}, {"height_m", 8.0}};
+  doc["generate"]["robots"] = 600;
+  doc["generate"]["boxes"] = 150;
+  doc["lights"] = Json::parse(R"([{"x_m": 2, "y_m": 2, "intensity": 0.05, "attenuation": [0, 0, 1]},
+                                 {"x_m": 6, "y_m": 5, "intensity": 0.05, "attenuation": [0, 0, 1]}])");
+  std::uint64_t first = 0;
+  std::size_t first_events = 0;
+  for (int threads = 1; threads <= 4; ++threads) {
+    Scenario s = scenarioFromJson(doc, path);
+    s.world.threads = threads;
+    World w = buildWorld(s, builtinRegistry());
+    std::size_t events = 0;
+    for (int k = 0; k < 60; ++k) {
+      w.step();
+      events += w.events().size();
+    }
+    if (threads == 1) {
+      first = poseHash(w);
+      first_events = events;
+      CHECK(events > 0);
+    } else {
+      CHECK(poseHash(w) == first);
+      CHECK(events == first_events);
+    }
+  }
 }
 
 TEST_CASE("profile: every phase is timed and what it did is counted", "[profile]") {
