@@ -17,6 +17,11 @@ namespace vehicles::simtest {
 
 using namespace vehicles::sim;
 
+// The repository, and the (not existing) file in configs/examples that scenarios given inline
+// are attributed to, so that relative paths resolve as they would for a shipped example.
+inline const std::string kSource = VEHICLES_SOURCE_DIR;
+inline const std::string kInlineFile = kSource + "/configs/examples/inline_test.json";
+
 // Distance from a point to an oriented box's surface (0 inside), computed independently of the
 // library, as the oracle of collision and placement tests.
 inline double pointBoxDistance(double x, double y, const Box& b) {

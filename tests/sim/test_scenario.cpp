@@ -22,11 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = VEHICLES_SOURCE_DIR;
 const std::string kEpuck = kSource + "/configs/robots/epuck.json";
-// Scenarios given inline are attributed to a (not existing) file in configs/examples, so that
-// relative paths resolve as they would for a shipped example.
-const std::string kInlineFile = kSource + "/configs/examples/inline_test.json";
 
 // A 1 m arena with a generator: 10 robots, 3 boxes (0.12 x 0.06, random yaw), 2 lights.
 Json generated(std::uint64_t seed) {

@@ -22,9 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kSource = VEHICLES_SOURCE_DIR;
-const std::string kInlineFile = kSource + "/configs/examples/inline_test.json";
-
 // One group of `kind` with a two-row table and one sensor ahead of the centre.
 Json modelWith(const Json& group) {
   Json m = Json::parse(R"({"name": "probe", "body_radius_m": 0.037, "height_m": 0.045,

@@ -88,13 +88,8 @@ function drawLamps(v) {
   for (const robot of lit) {
     const r = robot.id, x = drawn.px[r], y = drawn.py[r];
     const R = Math.max(drawn.pr[r] * 1.8, base * Math.sqrt(robot.lamp_intensity / maxI) * s);
-    const g = ctx.createRadialGradient(x, y, drawn.pr[r] * 0.5, x, y, R);
-    g.addColorStop(0, 'rgba(255, 200, 40, 0.6)');
-    g.addColorStop(1, 'rgba(255, 220, 90, 0)');
-    ctx.fillStyle = g;
-    ctx.beginPath();
-    ctx.arc(x, y, R, 0, 2 * Math.PI);
-    ctx.fill();
+    fillGlow(ctx, x, y, drawn.pr[r] * 0.5, R, [[0, 'rgba(255, 200, 40, 0.6)'],
+      [1, 'rgba(255, 220, 90, 0)']]);
   }
 }
 

@@ -43,6 +43,30 @@ function drawStatic(v) {
   }
 }
 
+// Adds to the current path the rectangle of centre (x_m, y_m), sizes size_x_m, size_y_m along
+// its own axes and yaw yaw_rad (a box, a floor patch), in the view's pixels.
+function orientedRect(v, r) {
+  const {ctx, s, ox, oy} = v;
+  const c = Math.cos(r.yaw_rad || 0), sn = Math.sin(r.yaw_rad || 0);
+  const hx = r.size_x_m / 2, hy = r.size_y_m / 2;
+  [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]].forEach(([u, w], i) => {
+    const x = ox + (r.x_m + c * u - sn * w) * s, y = oy - (r.y_m + sn * u + c * w) * s;
+    if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+  });
+  ctx.closePath();
+}
+
+// Fills a disc of radius r around (x, y) with a glow fading outwards from r0: a light's, a
+// lamp's.
+function fillGlow(ctx, x, y, r0, r, stops) {
+  const g = ctx.createRadialGradient(x, y, r0, x, y, r);
+  for (const [at, colour] of stops) g.addColorStop(at, colour);
+  ctx.fillStyle = g;
+  ctx.beginPath();
+  ctx.arc(x, y, r, 0, 2 * Math.PI);
+  ctx.fill();
+}
+
 // A grey level of the floor (0 black, 1 white) as the arena's colour: white is the arena's
 // usual off-white, black a dark slate, so that the robots' colours stay readable on both.
 function floorColour(grey) {
@@ -70,13 +94,7 @@ function drawFloor(v) {
     if (p.radius_m > 0) {
       ctx.arc(ox + p.x_m * s, oy - p.y_m * s, p.radius_m * s, 0, 2 * Math.PI);
     } else {
-      const c = Math.cos(p.yaw_rad || 0), sn = Math.sin(p.yaw_rad || 0);
-      const hx = p.size_x_m / 2, hy = p.size_y_m / 2;
-      [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]].forEach(([u, w], i) => {
-        const x = ox + (p.x_m + c * u - sn * w) * s, y = oy - (p.y_m + sn * u + c * w) * s;
-        if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
-      });
-      ctx.closePath();
+      orientedRect(v, p);
     }
     ctx.fillStyle = floorColour(p.grey);
     ctx.fill();
@@ -85,19 +103,10 @@ function drawFloor(v) {
 }
 
 function drawBoxes(v) {
-  const {ctx, P, s, ox, oy} = v;
+  const {ctx, P} = v;
   if (!P.boxes.length) return;
   ctx.beginPath();
-  for (const b of P.boxes) {
-    const c = Math.cos(b.yaw_rad || 0), sn = Math.sin(b.yaw_rad || 0);
-    const hx = b.size_x_m / 2, hy = b.size_y_m / 2;
-    const corners = [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]];
-    corners.forEach(([u, w], i) => {
-      const x = ox + (b.x_m + c * u - sn * w) * s, y = oy - (b.y_m + sn * u + c * w) * s;
-      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
-    });
-    ctx.closePath();
-  }
+  for (const b of P.boxes) orientedRect(v, b);
   ctx.fillStyle = '#b9a48a';
   ctx.fill();
   ctx.strokeStyle = '#6e5a43';
@@ -113,14 +122,8 @@ function drawLights(v) {
   for (const l of P.lights) {
     const x = ox + l.x_m * s, y = oy - l.y_m * s;
     const r = Math.max(6, base * Math.sqrt(Math.abs(l.intensity) / maxI) * s);
-    const g = ctx.createRadialGradient(x, y, 0, x, y, r);
-    g.addColorStop(0, 'rgba(255, 200, 40, 0.75)');
-    g.addColorStop(0.35, 'rgba(255, 210, 70, 0.35)');
-    g.addColorStop(1, 'rgba(255, 220, 90, 0)');
-    ctx.fillStyle = g;
-    ctx.beginPath();
-    ctx.arc(x, y, r, 0, 2 * Math.PI);
-    ctx.fill();
+    fillGlow(ctx, x, y, 0, r, [[0, 'rgba(255, 200, 40, 0.75)'], [0.35, 'rgba(255, 210, 70, 0.35)'],
+      [1, 'rgba(255, 220, 90, 0)']]);
     // The light itself: a small star-like core with a dark outline (readable in print).
     ctx.beginPath();
     ctx.arc(x, y, 4.5, 0, 2 * Math.PI);
