@@ -6,45 +6,15 @@
 // allocations inside the timed loop (not under ASan).
 #include <benchmark/benchmark.h>
 
-#include <atomic>
 #include <cstddef>
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "count_allocations.h"
 #include "vehicles/arbiters/arbiters.h"
 #include "vehicles/behaviors/behaviors.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/testing.h"
-
-#if defined(__SANITIZE_ADDRESS__)
-#define VEHICLES_BENCH_COUNT_ALLOCS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VEHICLES_BENCH_COUNT_ALLOCS 0
-#endif
-#endif
-#ifndef VEHICLES_BENCH_COUNT_ALLOCS
-#define VEHICLES_BENCH_COUNT_ALLOCS 1
-#endif
-
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}  // namespace
-
-#if VEHICLES_BENCH_COUNT_ALLOCS
-// Counting replacements of the global allocation functions (the array and nothrow forms forward
-// to these by default). Not inlined, so that GCC does not pair the malloc/free inside with the
-// new/delete of callers (-Wmismatched-new-delete).
-__attribute__((noinline)) void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 namespace {
 
@@ -105,21 +75,21 @@ enum class Call {
 void run(benchmark::State& state, Controller controller, const Percept& p, Call call) {
   Decision d;
   for (int i = 0; i < 10; ++i) controller.step(p, d);
-  const std::size_t before = g_allocations.load();
-  if (call == Call::Returning) {
-    for (auto _ : state) {
-      Decision fresh = controller.step(p);
-      benchmark::DoNotOptimize(fresh);
+  const std::size_t allocations = vehicles::bench::allocationsDuring([&] {
+    if (call == Call::Returning) {
+      for (auto _ : state) {
+        Decision fresh = controller.step(p);
+        benchmark::DoNotOptimize(fresh);
+      }
+    } else {
+      for (auto _ : state) {
+        controller.step(p, d);
+        benchmark::DoNotOptimize(d);
+      }
     }
-  } else {
-    for (auto _ : state) {
-      controller.step(p, d);
-      benchmark::DoNotOptimize(d);
-    }
-  }
-  const std::size_t allocations = g_allocations.load() - before;
+  });
   state.SetItemsProcessed(state.iterations());
-  if (VEHICLES_BENCH_COUNT_ALLOCS) {
+  if (vehicles::bench::kCountAllocations) {
     state.counters["allocs_per_step"] =
         static_cast<double>(allocations) / static_cast<double>(state.iterations());
   }

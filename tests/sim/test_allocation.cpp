@@ -1,55 +1,25 @@
 // The controller's steady-state tick does not allocate: Controller::step(percept, decision) on a
 // warm controller and a reused decision makes no heap allocation, and decides exactly as
-// Controller::step(percept). The global operator new / delete are replaced here by counting
-// versions for the whole test_core binary; they count only while a test enables them. Under
-// AddressSanitizer (which supplies its own allocator) nothing is replaced and the count is not
-// checked.
-#include <atomic>
+// Controller::step(percept). The global operator new / delete are replaced by counting versions
+// (bench/count_allocations.h) for the whole binary; they count only while a test enables them.
+// Under AddressSanitizer (which supplies its own allocator) nothing is replaced and the count is
+// not checked.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstddef>
-#include <cstdlib>
-#include <new>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include "../../bench/bench_world.h"
+#include "../../bench/count_allocations.h"
 #include "../epuck_ring.h"
 #include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/scenario.h"
 #include "vehicles/testing.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define VEHICLES_COUNT_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define VEHICLES_COUNT_ALLOCATIONS 0
-#endif
-#endif
-#ifndef VEHICLES_COUNT_ALLOCATIONS
-#define VEHICLES_COUNT_ALLOCATIONS 1
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::size_t> g_allocations{0};
-}  // namespace
-
-#if VEHICLES_COUNT_ALLOCATIONS
-// The array and nothrow forms forward to these by default. Not inlined, so that GCC does not pair
-// the malloc / free inside with the new / delete of callers (-Wmismatched-new-delete).
-__attribute__((noinline)) void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  }
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
+using vehicles::bench::allocationsDuring;
 
 using namespace vehicles;
 
@@ -81,11 +51,9 @@ std::size_t allocationsInSteadyState(Controller& controller, const std::vector<P
   Decision d;
   std::size_t tick = 0;
   for (int i = 0; i < 10; ++i) controller.step(percepts[tick++ % percepts.size()], d);
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 100; ++i) controller.step(percepts[tick++ % percepts.size()], d);
-  g_counting = false;
-  return g_allocations.load();
+  return allocationsDuring([&] {
+    for (int i = 0; i < 100; ++i) controller.step(percepts[tick++ % percepts.size()], d);
+  });
 }
 
 void checkSame(const Decision& a, const Decision& b) {
@@ -201,11 +169,9 @@ namespace {
 // Heap allocations made by `steps` steps of a world after `warmup` steps.
 std::size_t worldAllocations(sim::World& world, int warmup, int steps) {
   for (int k = 0; k < warmup; ++k) world.step();
-  g_allocations = 0;
-  g_counting = true;
-  for (int k = 0; k < steps; ++k) world.step();
-  g_counting = false;
-  return g_allocations.load();
+  return allocationsDuring([&] {
+    for (int k = 0; k < steps; ++k) world.step();
+  });
 }
 
 void checkWorldDoesNotAllocate(sim::World& world, int warmup = 50) {
