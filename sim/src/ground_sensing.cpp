@@ -45,10 +45,7 @@ SensorType groundSensorType() {
       "reflection factor 0.2 + 0.8 grey (the table's input, m)";
   t.rest = SensorType::Rest::LastRow;  // a black floor reads as far as the table goes
   t.check = [](const SensorGroupModel& g, const JsonPointer& at) {
-    if (!(g.table.input().front() >= 0.0)) {
-      throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(),
-                        "distances >= 0 for a ground sensor", describe(g.table.input().front()));
-    }
+    requireDistanceInputs(g, at, "a ground sensor");
     for (std::size_t n = 0; n < g.sensors.size(); ++n) {
       if (!(g.sensors[n].z_m > 0)) {
         throw ConfigError("", (at / "sensors" / n / "z_m").to_string(),

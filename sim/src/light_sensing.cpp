@@ -77,17 +77,32 @@ std::uint32_t World::Impl::coreBlocker(double x, double y, double ux, double uy,
   return kNoBox;
 }
 
+namespace {
+
+// A light's attenuation and unoccluded direct term at (x, y, z) on a surface facing (nx, ny):
+// it adds att * (ambient + direct), direct 0 when something blocks it.
+struct LightTerm {
+  double att, direct;
+};
+inline LightTerm lightTerm(const Light& light, double x, double y, double z, double nx, double ny) {
+  const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
+  const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
+  const auto& a = light.attenuation;
+  return {1.0 / branchless::max(a[0] + a[1] * d + a[2] * d * d, 1e-12),
+          branchless::select(d > 0, light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0),
+                             0.0)};
+}
+
+}  // namespace
+
 inline double World::Impl::irradiance(double x, double y, double z, double nx, double ny,
                                       SenseScratch* occluders) const {
   double e = def.ambient_irradiance;
   for (std::size_t li = 0; li < def.lights.size(); ++li) {
     const Light& light = def.lights[li];
-    const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
-    const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
-    const auto& a = light.attenuation;
-    const double att = 1.0 / branchless::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
-    double direct = branchless::select(
-        d > 0, light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0), 0.0);
+    const LightTerm term = lightTerm(light, x, y, z, nx, ny);
+    const double att = term.att;
+    double direct = term.direct;
     const std::size_t begin = li && occluders ? occluders->end[li - 1] : 0;
     const bool occludable =
         occluders && (occluders->shadowed[li] || begin < occluders->end[li]) && direct > 0;
@@ -109,30 +124,29 @@ inline double World::Impl::irradiance(double x, double y, double z, double nx, d
   return e;
 }
 
-// A light's term at (x, y, z) on a surface facing (nx, ny), the direct part only when `lit`.
-static double lightTerm(const Light& light, double x, double y, double z, double nx, double ny,
-                        bool lit) {
-  const double lx = light.x_m - x, ly = light.y_m - y, lz = light.z_m - z;
-  const double d = std::sqrt(lx * lx + ly * ly + lz * lz);
-  const auto& a = light.attenuation;
-  const double att = 1.0 / branchless::max(a[0] + a[1] * d + a[2] * d * d, 1e-12);
-  const double direct =
-      lit && d > 0 ? light.intensity * branchless::max((nx * lx + ny * ly) / d, 0.0) : 0.0;
-  return att * (light.ambient + direct);
+// A light's contribution where a box between it and (x, y) may block its direct term (tested
+// only when there is one to block).
+double World::Impl::checkedTerm(const Light& light, double x, double y, double z, double nx,
+                                double ny, bool occlusion) const {
+  const LightTerm t = lightTerm(light, x, y, z, nx, ny);
+  const bool lit = !occlusion || !(t.direct > 0) || !segmentBlocked(x, y, light.x_m, light.y_m);
+  return t.att * (light.ambient + (lit ? t.direct : 0.0));
 }
 
 void World::Impl::placeLamps() {
-  lamps.clear();
-  lamp_robot.clear();
-  for (std::size_t i = 0; i < robots.size(); ++i) {
-    const std::optional<LampModel>& lamp = robots[i].model->lamp;
-    if (!lamp) continue;
+  lamps.resize(lamp_robot.size());
+  for (std::size_t k = 0; k < lamp_robot.size(); ++k) {
+    const std::size_t i = lamp_robot[k];
+    const LampModel& lamp = *robots[i].model->lamp;
     double c, s;
     trigOf(i, robots[i].pose.yaw_rad, c, s);
     const Pose& p = robots[i].pose;
-    lamps.push_back({p.x_m + c * lamp->x_m - s * lamp->y_m, p.y_m + s * lamp->x_m + c * lamp->y_m,
-                     lamp->z_m, lamp->intensity, lamp->attenuation, lamp->ambient});
-    lamp_robot.push_back(static_cast<std::uint32_t>(i));
+    lamps[k] = {p.x_m + c * lamp.x_m - s * lamp.y_m,
+                p.y_m + s * lamp.x_m + c * lamp.y_m,
+                lamp.z_m,
+                lamp.intensity,
+                lamp.attenuation,
+                lamp.ambient};
   }
 }
 
@@ -141,9 +155,7 @@ double World::Impl::lampIrradiance(double x, double y, double z, double nx, doub
   double e = 0.0;
   for (std::size_t k = 0; k < lamps.size(); ++k) {
     if (lamp_robot[k] == self) continue;
-    const Light& lamp = lamps[k];
-    const bool lit = !occlusion || !segmentBlocked(x, y, lamp.x_m, lamp.y_m);
-    e += lightTerm(lamp, x, y, z, nx, ny, lit);
+    e += checkedTerm(lamps[k], x, y, z, nx, ny, occlusion);
   }
   return e;
 }
@@ -151,10 +163,7 @@ double World::Impl::lampIrradiance(double x, double y, double z, double nx, doub
 double World::Impl::irradianceAt(double x, double y, double z, double nx, double ny, bool occlusion,
                                  std::size_t self) const {
   double e = def.ambient_irradiance;
-  for (const Light& light : def.lights) {
-    e += lightTerm(light, x, y, z, nx, ny,
-                   !occlusion || !segmentBlocked(x, y, light.x_m, light.y_m));
-  }
+  for (const Light& light : def.lights) e += checkedTerm(light, x, y, z, nx, ny, occlusion);
   return lamps.empty() ? e : e + lampIrradiance(x, y, z, nx, ny, occlusion, self);
 }
 
@@ -172,9 +181,8 @@ SensorType lightSensorType() {
   t.params = {param::boolean("occlusion", true, "boxes between the sensor and a light block it")};
   t.rest = SensorType::Rest::FirstRow;
   t.stimulus = [](const SensingContext& context, const SensorGroupModel&, double* stimulus) {
-    auto* r = static_cast<World::Impl::RobotSensing*>(context.internal());
-    if (!r) throw std::logic_error("the light sensor type reads a world: call it from one");
-    r->impl.lightStimulus(*r, stimulus);
+    World::Impl::RobotSensing& r = World::Impl::RobotSensing::of(context, "light");
+    r.impl.lightStimulus(r, stimulus);
   };
   return t;
 }

@@ -56,8 +56,7 @@ void World::Impl::proximityStimulus(RobotSensing& r, double* stimulus) const {
   SenseScratch& near = r.near;
   const GroupConstants& k = *r.k;
   const std::size_t count = r.group->sensors.size();
-  if (!r.near_ready) gatherNear(r.i, near);
-  r.near_ready = true;
+  r.gatherNear();
   const double px = robots[r.i].pose.x_m, py = robots[r.i].pose.y_m;
   // Slant distance along the tilted ray; a miss reads the ray's full length. With nothing
   // within reach every ray misses, and the casts are skipped.
@@ -84,10 +83,7 @@ double World::Impl::RobotSensing::castRay(double x, double y, double dx, double 
   if (std::hypot(x - p.x_m, y - p.y_m) + max_m > impl.proximityReach_m()) {
     return impl.castRayDir(x, y, dx, dy, max_m, z, rise, static_cast<int>(i));
   }
-  if (!near_ready) {
-    impl.gatherNear(i, near);
-    const_cast<RobotSensing*>(this)->near_ready = true;
-  }
+  const_cast<RobotSensing*>(this)->gatherNear();
   return impl.castRayLocal(x, y, dx, dy, max_m, z, rise, near);
 }
 
@@ -102,16 +98,12 @@ SensorType proximitySensorType() {
                             "upward tilt of the ray (rad); slant distance = horizontal / cos")};
   t.rest = SensorType::Rest::LastRow;
   t.check = [](const SensorGroupModel& g, const JsonPointer& at) {
-    if (!(g.table.input().front() >= 0.0)) {
-      throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(),
-                        "distances >= 0 for a proximity sensor", describe(g.table.input().front()));
-    }
+    requireDistanceInputs(g, at, "a proximity sensor");
   };
   t.reach_m = [](const SensorGroupModel& g) { return g.rayLength_m(); };
   t.stimulus = [](const SensingContext& context, const SensorGroupModel&, double* stimulus) {
-    auto* r = static_cast<World::Impl::RobotSensing*>(context.internal());
-    if (!r) throw std::logic_error("the proximity sensor type reads a world: call it from one");
-    r->impl.proximityStimulus(*r, stimulus);
+    World::Impl::RobotSensing& r = World::Impl::RobotSensing::of(context, "proximity");
+    r.impl.proximityStimulus(r, stimulus);
   };
   return t;
 }

@@ -2,6 +2,9 @@
 // sensor_type.h), over the world's private state (private to vehicles::sim).
 #pragma once
 
+#include <stdexcept>
+#include <string>
+
 #include "world_state.h"
 
 namespace vehicles::sim {
@@ -19,6 +22,22 @@ struct World::Impl::RobotSensing final : SensingContext {
   const SensorGroupModel* group = nullptr;
   const GroupConstants* k = nullptr;
   bool near_ready = false, occluders_ready = false;
+
+  // The world's context behind `context`, for a built-in type (named by `type`), which reads
+  // the world's state directly; std::logic_error when called with another context.
+  static RobotSensing& of(const SensingContext& context, const char* type) {
+    auto* r = static_cast<RobotSensing*>(context.internal());
+    if (!r) {
+      throw std::logic_error(std::string("the ") + type +
+                             " sensor type reads a world: call it from one");
+    }
+    return *r;
+  }
+  // What the robot's rays may meet, gathered on first need.
+  void gatherNear() {
+    if (!near_ready) impl.gatherNear(i, near);
+    near_ready = true;
+  }
   std::uint32_t rays = 0;
 
   Placed sensor(std::size_t n) const override {

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "vehicles/core/errors.h"
+#include "vehicles/sim/robot_model.h"
 #include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::sim {
@@ -34,6 +36,15 @@ std::vector<std::string> SensorTypes::names() const {
   std::vector<std::string> out;
   for (const auto& [name, type] : types_) out.push_back(name);
   return out;
+}
+
+void requireDistanceInputs(const SensorGroupModel& group, const JsonPointer& at,
+                           const std::string& what) {
+  const double first = group.table.input().front();
+  if (!(first >= 0.0)) {
+    throw ConfigError("", (at / "lookup_table" / 0 / 0).to_string(), "distances >= 0 for " + what,
+                      describe(first));
+  }
 }
 
 SensorTypes& sensorTypes() {

@@ -166,6 +166,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     r.percept.groups.emplace(g.name, std::move(out));  // (a move keeps the store)
   }
   s.robots.push_back(std::move(r));
+  if (model->lamp) s.lamp_robot.push_back(static_cast<std::uint32_t>(s.robots.size() - 1));
   s.previous.push_back(pose);
   s.trig.emplace_back();
   s.blocker.resize(s.robots.size() * s.def.lights.size(), Impl::kNoBox);
@@ -225,6 +226,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   const std::size_t id = s.robots.size() - 1;
   if (s.overlap(id) > s.def.tolerance_m) {
     s.robots.pop_back();
+    if (model->lamp) s.lamp_robot.pop_back();
     s.trig.pop_back();
     s.blocker.resize(s.robots.size() * s.def.lights.size());
     s.previous.pop_back();

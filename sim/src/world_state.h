@@ -263,12 +263,16 @@ struct World::Impl {
   void proximityStimulus(RobotSensing& r, double* stimulus) const;
   void lightStimulus(RobotSensing& r, double* stimulus);
 
-  // The lamps robots carry (LampModel), placed where their robots are at the start of the
-  // tick's sensing: lamps[k] is carried by robot lamp_robot[k], whose own sensors it does not
-  // light. Robots with a lamp, in id order.
+  // The lamps robots carry (LampModel): lamp_robot lists the robots with one, in id order (kept
+  // by addRobot), and lamps[k], placed where robot lamp_robot[k] is at the start of the tick's
+  // sensing, lights every robot's sensors but its own.
   std::vector<Light> lamps;
   std::vector<std::uint32_t> lamp_robot;
   void placeLamps();
+  // A light's (or lamp's) term at a point, its direct part removed when occlusion is on and a
+  // box crosses the segment to it (segmentBlocked).
+  double checkedTerm(const Light& light, double x, double y, double z, double nx, double ny,
+                     bool occlusion) const;
   // The lamps' term of irradiance() at a sensor of robot `self`.
   double lampIrradiance(double x, double y, double z, double nx, double ny, bool occlusion,
                         std::size_t self) const;

@@ -59,6 +59,7 @@ void checkSameWorld(const WorldDef& a, const WorldDef& b) {
   CHECK(a.threads == b.threads);
   CHECK(a.boxes == b.boxes);
   CHECK(a.lights == b.lights);
+  CHECK(a.floor == b.floor);
 }
 
 }  // namespace
@@ -157,8 +158,12 @@ TEST_CASE("scenario round trip: scenarioToJson then scenarioFromJson gives the s
   doc["boxes"] = Json::parse(R"([{"x_m": 0.5, "y_m": 0.4, "yaw_rad": 0.1, "size_x_m": 0.1,
                                   "size_y_m": 0.2, "height_m": 0.03}])");
   doc["lights"] = Json::parse(R"([{"x_m": 0.1, "y_m": 0.1, "intensity": 0.3}])");
+  doc["floor"] = Json::parse(R"({"grey": 0.9, "patches": [
+    {"x_m": 0.3, "y_m": 0.3, "radius_m": 0.05, "grey": 0.1},
+    {"x_m": 0.6, "y_m": 0.2, "size_x_m": 0.2, "size_y_m": 0.1, "yaw_rad": 0.4, "grey": 0.5}]})");
   const Scenario s = scenarioFromJson(doc, kInlineFile);
   REQUIRE(s.robots.size() == 10);
+  REQUIRE(s.world.floor.patches.size() == 2);
   REQUIRE(s.world.boxes.size() == 4);
 
   auto checkSame = [&](const Scenario& t) {

@@ -95,6 +95,11 @@ class SensorTypes {
   std::map<std::string, SensorType, std::less<>> types_;
 };
 
+// A check for types whose table's inputs are distances: throws ConfigError at the table's first
+// input unless it is >= 0 (`what` names the sensor: "a proximity sensor").
+void requireDistanceInputs(const SensorGroupModel& group, const JsonPointer& at,
+                           const std::string& what);
+
 // The process's sensor types, with proximity, light and ground registered.
 SensorTypes& sensorTypes();
 
