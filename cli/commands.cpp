@@ -358,9 +358,11 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
     for (std::size_t i = 0; i < world.robotCount(); ++i) {
       const auto& r = world.robot(static_cast<int>(i));
       const std::string state = r.controller.state();
-      report << fmt::format("{:>5} {:>8.3f} {:>8.3f} {:>8.3f}  {:<10} {:<14} {:>10}\n", i,
-                            r.pose.x_m, r.pose.y_m, r.pose.yaw_rad, state.empty() ? "-" : state,
-                            r.decision.winner.empty() ? "-" : r.decision.winner, collisions[i]);
+      report << fmt::format(
+          "{:>5} {:>8.3f} {:>8.3f} {:>8.3f}  {:<10} {:<14} {:>10}\n", i, r.pose.x_m, r.pose.y_m,
+          r.pose.yaw_rad, state.empty() ? "-" : state,
+          r.decision.winner == kNoNode ? "-" : r.controller.nodeName(r.decision.winner),
+          collisions[i]);
     }
     if (options.profile) report << profileText(world.profile(), world.robotCount());
     return 0;
@@ -388,20 +390,27 @@ int decide(const Registry& registry, const std::string& file, const std::string&
                         "the sensor group \"" + group + "\" that " + file + " reads",
                         "no such group");
     }
+    const auto name = [&](NodeId node) -> const std::string& { return controller.nodeName(node); };
+    const auto from = [&](const StateChange& s) -> const std::string& {
+      return controller.stateName(s.machine, s.from);
+    };
+    const auto to = [&](const StateChange& s) -> const std::string& {
+      return controller.stateName(s.machine, s.to);
+    };
     for (const Percept& p : percepts) {
       const Decision d = controller.step(p);
       if (as_json) {
         Json shares = Json::array();
         for (const auto& c : d.contributions) {
           shares.push_back(
-              {{"behavior", c.behavior}, {"activation", c.activation}, {"weight", c.weight}});
+              {{"behavior", name(c.behavior)}, {"activation", c.activation}, {"weight", c.weight}});
         }
         Json sent = Json::array();
         for (const auto& m : d.outbox)
-          sent.push_back({{"channel", m.channel}, {"payload", m.payload}});
+          sent.push_back({{"channel", m.channel}, {"payload", m.payload.text()}});
         Json changes = Json::array();
         for (const auto& s : d.state_changes) {
-          changes.push_back({{"machine", s.machine}, {"from", s.from}, {"to", s.to}});
+          changes.push_back({{"machine", name(s.machine)}, {"from", from(s)}, {"to", to(s)}});
         }
         out << Json{{"tick", p.tick},
                     {"time_s", p.time_s},
@@ -409,7 +418,7 @@ int decide(const Registry& registry, const std::string& file, const std::string&
                     {"left", d.command.left},
                     {"right", d.command.right},
                     {"activation", d.activation},
-                    {"winner", d.winner},
+                    {"winner", name(d.winner)},
                     {"contributions", shares},
                     {"sent", sent},
                     {"transitions", changes}}
@@ -419,15 +428,16 @@ int decide(const Registry& registry, const std::string& file, const std::string&
       }
       std::string line = fmt::format("t={:7.3f}s  {:<8} cmd=({:+.3f}, {:+.3f})  winner={:<10}",
                                      p.time_s, controller.state(), d.command.left, d.command.right,
-                                     d.winner.empty() ? "-" : d.winner);
+                                     d.winner == kNoNode ? "-" : name(d.winner));
       std::string shares;
       for (const auto& c : d.contributions) {
         if (c.activation <= 0.0) continue;
-        shares += fmt::format("{}{} {:.2f}", shares.empty() ? "" : ", ", c.behavior, c.weight);
+        shares +=
+            fmt::format("{}{} {:.2f}", shares.empty() ? "" : ", ", name(c.behavior), c.weight);
       }
       line += " [" + shares + "]";
-      for (const auto& s : d.state_changes) line += fmt::format("  {} -> {}", s.from, s.to);
-      for (const auto& m : d.outbox) line += fmt::format("  send \"{}\"", m.payload);
+      for (const auto& s : d.state_changes) line += fmt::format("  {} -> {}", from(s), to(s));
+      for (const auto& m : d.outbox) line += fmt::format("  send \"{}\"", m.payload.text());
       out << line << "\n";
     }
     return 0;

@@ -56,10 +56,12 @@ int main() {
   builder.ring("proximity", {0.3, -0.3});
   builder.values("proximity", {0.1, 0.2});
   vehicles::Decision d = controller.step(builder.build());
-  check(d.winner == "cruise" && d.command.left == 0.4, "nothing close: cruise drives on");
+  check(controller.nodeName(d.winner) == "cruise" && d.command.left == 0.4,
+        "nothing close: cruise drives on");
   builder.values("proximity", {0.9, 0.2});
   d = controller.step(builder.build());
-  check(d.winner == "back_off" && d.command.left < 0, "obstacle close: back_off reverses");
+  check(controller.nodeName(d.winner) == "back_off" && d.command.left < 0,
+        "obstacle close: back_off reverses");
   check(d.contributions.size() == 2 && d.contributions[1].weight == 0.0,
         "cruise is reported suppressed");
   return failures == 0 ? 0 : 1;

@@ -213,10 +213,8 @@ struct State {
 
 class StateMachine : public Arbiter {
  public:
-  StateMachine(std::string name, std::vector<State> states, std::vector<Transition> transitions,
-               std::size_t initial)
-      : name_(std::move(name)),
-        states_(std::move(states)),
+  StateMachine(std::vector<State> states, std::vector<Transition> transitions, std::size_t initial)
+      : states_(std::move(states)),
         transitions_(std::move(transitions)),
         initial_(initial),
         current_(initial) {}
@@ -247,7 +245,7 @@ class StateMachine : public Arbiter {
       if (std::find(t.from.begin(), t.from.end(), current_) == t.from.end()) continue;
       if (!t.when->holds({p, ctx.memory(), p.time_s - entered_s_})) continue;
       t.actions.run(ctx);
-      ctx.stateChanged({name_, states_[current_].name, states_[t.to].name, p.time_s});
+      ctx.stateChanged({kNoNode, current_, t.to, p.time_s});
       current_ = t.to;
       entered_s_ = p.time_s;
       break;
@@ -272,6 +270,11 @@ class StateMachine : public Arbiter {
     entered_ = false;
   }
   std::string state() const override { return states_[current_].name; }
+  std::vector<std::string> stateNames() const override {
+    std::vector<std::string> names;
+    for (const State& s : states_) names.push_back(s.name);
+    return names;
+  }
   std::vector<std::string> sensorGroups() const override {
     std::vector<std::string> groups;
     for (const auto& t : transitions_) t.when->collectGroups(groups);
@@ -284,7 +287,6 @@ class StateMachine : public Arbiter {
   }
 
  private:
-  std::string name_;
   std::vector<State> states_;
   std::vector<Transition> transitions_;
   std::size_t initial_;
@@ -409,8 +411,7 @@ std::unique_ptr<Arbiter> makeStateMachine(const Params& p, BuildContext& ctx) {
                         "no path of transitions to \"" + states[s].name + "\"");
     }
   }
-  return std::make_unique<StateMachine>(p.nodeName(), std::move(states), std::move(transitions),
-                                        initial);
+  return std::make_unique<StateMachine>(std::move(states), std::move(transitions), initial);
 }
 
 Json stateMachineStatesSchema() {

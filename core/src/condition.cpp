@@ -18,7 +18,7 @@ const std::vector<std::string> kStatistics = {"max_above",   "max_below",  "mean
 
 class Received : public Condition {
  public:
-  Received(std::string payload, int channel) : payload_(std::move(payload)), channel_(channel) {}
+  Received(Symbol payload, int channel) : payload_(payload), channel_(channel) {}
   bool holds(const ConditionContext& c) const override {
     return std::any_of(c.percept.inbox.begin(), c.percept.inbox.end(), [&](const Message& m) {
       return m.payload == payload_ && (channel_ < 0 || m.channel == channel_);
@@ -26,26 +26,26 @@ class Received : public Condition {
   }
 
  private:
-  std::string payload_;
+  Symbol payload_;
   int channel_;  // -1: any channel
 };
 
 class Sent : public Condition {
  public:
-  explicit Sent(std::string payload) : payload_(std::move(payload)) {}
-  bool holds(const ConditionContext& c) const override { return c.memory.sent.count(payload_); }
+  explicit Sent(Symbol payload) : payload_(payload) {}
+  bool holds(const ConditionContext& c) const override { return c.memory.sent.contains(payload_); }
 
  private:
-  std::string payload_;
+  Symbol payload_;
 };
 
 class FlagSet : public Condition {
  public:
-  explicit FlagSet(std::string flag) : flag_(std::move(flag)) {}
-  bool holds(const ConditionContext& c) const override { return c.memory.flags.count(flag_); }
+  explicit FlagSet(Symbol flag) : flag_(flag) {}
+  bool holds(const ConditionContext& c) const override { return c.memory.flags.contains(flag_); }
 
  private:
-  std::string flag_;
+  Symbol flag_;
 };
 
 class InStateFor : public Condition {
@@ -125,25 +125,28 @@ int readChannel(const Json& v, const JsonPointer& where) {
   return v.get<int>();
 }
 
-std::vector<std::string> readNames(const Json& v, const JsonPointer& where) {
+std::vector<Symbol> readNames(const Json& v, const JsonPointer& where) {
   const std::string what = "a flag name or an array of flag names";
-  std::vector<std::string> out;
+  std::vector<Symbol> out;
   if (v.is_array()) {
-    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(nonEmptyString(v[i], where / i, what));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out.emplace_back(nonEmptyString(v[i], where / i, what));
+    }
   } else {
-    out.push_back(nonEmptyString(v, where, what));
+    out.emplace_back(nonEmptyString(v, where, what));
   }
   return out;
 }
 
 OutgoingMessage readMessage(const Json& v, const JsonPointer& where) {
-  if (v.is_string()) return {1, nonEmptyString(v, where, "a non-empty payload")};
+  if (v.is_string()) return {1, Symbol(nonEmptyString(v, where, "a non-empty payload"))};
   requireObject(v, where, "a payload string or {\"payload\": ..., \"channel\": n}");
   rejectUnknownKeys(v, where, {"payload", "channel"}, "a message");
   if (!v.contains("payload")) {
     throw ConfigError("", (where / "payload").to_string(), "a payload string", "no such key");
   }
-  OutgoingMessage m{1, nonEmptyString(v["payload"], where / "payload", "a non-empty payload")};
+  OutgoingMessage m{1,
+                    Symbol(nonEmptyString(v["payload"], where / "payload", "a non-empty payload"))};
   if (v.contains("channel")) {
     m.channel = readChannel(v["channel"], where / "channel");
     if (m.channel < 0) {
@@ -181,15 +184,15 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
     rejectUnknownKeys(value, where, {"received", "channel"}, "a \"received\" condition");
     const int channel =
         value.contains("channel") ? readChannel(value["channel"], where / "channel") : -1;
-    return std::make_unique<Received>(nonEmptyString(arg, at, "a payload string"), channel);
+    return std::make_unique<Received>(Symbol(nonEmptyString(arg, at, "a payload string")), channel);
   }
   if (kind == "sent") {
     rejectUnknownKeys(value, where, {"sent"}, "a \"sent\" condition");
-    return std::make_unique<Sent>(nonEmptyString(arg, at, "a payload string"));
+    return std::make_unique<Sent>(Symbol(nonEmptyString(arg, at, "a payload string")));
   }
   if (kind == "flag") {
     rejectUnknownKeys(value, where, {"flag"}, "a \"flag\" condition");
-    return std::make_unique<FlagSet>(nonEmptyString(arg, at, "a flag name"));
+    return std::make_unique<FlagSet>(Symbol(nonEmptyString(arg, at, "a flag name")));
   }
   if (kind == "in_state_for_s") {
     rejectUnknownKeys(value, where, {"in_state_for_s"}, "an \"in_state_for_s\" condition");
@@ -239,11 +242,11 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
 
 void Actions::run(TickContext& context) const {
   for (const auto& m : send) {
-    context.sendCopy(m);
+    context.send(m);
     context.memory().sent.insert(m.payload);
   }
-  for (const auto& f : set) context.memory().flags.insert(f);
-  for (const auto& f : clear) context.memory().flags.erase(f);
+  for (Symbol f : set) context.memory().flags.insert(f);
+  for (Symbol f : clear) context.memory().flags.erase(f);
 }
 
 Actions parseActions(const Json& object, const JsonPointer& where) {

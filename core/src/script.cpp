@@ -22,14 +22,14 @@ PerSensor readValues(const Json& v, const JsonPointer& at, std::size_t size, dou
 }
 
 Message readInboxMessage(const Json& v, const JsonPointer& at) {
-  if (v.is_string()) return {1, v.get<std::string>(), -1, 0.0};
+  if (v.is_string()) return {1, Symbol(v.get<std::string>()), -1, 0.0};
   requireObject(v, at,
                 "a payload string or {\"payload\", \"sender\", \"distance_m\", \"channel\"}");
   rejectUnknownKeys(v, at, {"payload", "sender", "distance_m", "channel"}, "a message");
   if (!v.contains("payload")) {
     throw ConfigError("", (at / "payload").to_string(), "a payload string", "no such key");
   }
-  Message m{1, readString(v["payload"], at / "payload", "a payload string"), -1, 0.0};
+  Message m{1, Symbol(readString(v["payload"], at / "payload", "a payload string")), -1, 0.0};
   if (v.contains("sender"))
     m.sender = static_cast<int>(readNumber(v["sender"], at / "sender", -1, 1e9));
   if (v.contains("distance_m")) {

@@ -633,7 +633,7 @@ class EventCollector : public sim::Observer {
   void onStep(const sim::World& world) override {
     for (const sim::Event& ev : world.events()) {
       if (states_only_ && ev.kind != sim::Event::Kind::StateChange) continue;
-      Json j = sim::eventToJson(ev);
+      Json j = sim::eventToJson(world, ev);
       j["run"] = run_;
       out_.append(j.dump()).push_back('\n');
     }

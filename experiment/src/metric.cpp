@@ -45,6 +45,18 @@ class MobbingMetric : public Metric {
 
   void begin(const sim::World& world) override {
     const std::size_t n = world.robotCount();
+    // The names bound once: per robot, the (machine, state) pairs that mean "mobbing".
+    targets_.assign(n, {});
+    for (std::size_t i = 0; i < n; ++i) {
+      const Controller& c = world.robot(static_cast<int>(i)).controller;
+      for (NodeId m = 0; m < c.nodeNames().size(); ++m) {
+        if (!machine_.empty() && c.nodeName(m) != machine_) continue;
+        const auto& states = c.stateNames(m);
+        for (std::size_t s = 0; s < states.size(); ++s) {
+          if (states[s] == state_) targets_[i].push_back({m, s});
+        }
+      }
+    }
     decided_s_.assign(n, kNaN);
     first_call_s_.assign(n, kNaN);
     sent_.assign(n, 0);
@@ -60,8 +72,9 @@ class MobbingMetric : public Metric {
       const auto r = static_cast<std::size_t>(e.robot);
       switch (e.kind) {
         case sim::Event::Kind::StateChange:
-          if (e.to == state_ && (machine_.empty() || e.machine == machine_) &&
-              std::isnan(decided_s_[r])) {
+          if (std::isnan(decided_s_[r]) &&
+              std::find(targets_[r].begin(), targets_[r].end(), std::pair{e.machine, e.to}) !=
+                  targets_[r].end()) {
             decided_s_[r] = e.time_s;
           }
           break;
@@ -119,7 +132,9 @@ class MobbingMetric : public Metric {
   }
 
  private:
-  std::string machine_, state_, call_;
+  std::string machine_, state_;
+  Symbol call_;
+  std::vector<std::vector<std::pair<NodeId, std::size_t>>> targets_;
   std::vector<double> decided_s_, first_call_s_;
   std::vector<long long> sent_, received_;
 };
@@ -227,25 +242,32 @@ class ArbitrationMetric : public Metric {
 
   void begin(const sim::World& world) override {
     const std::size_t n = world.robotCount();
+    // The names bound once: each listed behaviour's node in each robot's controller.
+    nodes_.assign(n, {});
+    for (std::size_t i = 0; i < n; ++i) {
+      for (const auto& name : names_) {
+        nodes_[i].push_back(world.robot(static_cast<int>(i)).controller.node(name));
+      }
+    }
     won_.assign(n, std::vector<long long>(names_.size(), 0));
     active_.assign(n, std::vector<long long>(names_.size(), 0));
     idle_.assign(n, 0);
     switches_.assign(n, 0);
-    last_.assign(n, std::string());
+    last_.assign(n, kNoNode);
     ticks_ = 0;
   }
 
   void onStep(const sim::World& world) override {
     for (std::size_t i = 0; i < won_.size(); ++i) {
       const Decision& d = world.robot(static_cast<int>(i)).decision;
-      if (d.winner.empty()) ++idle_[i];
+      if (d.winner == kNoNode) ++idle_[i];
       for (std::size_t b = 0; b < names_.size(); ++b) {
-        if (d.winner == names_[b]) ++won_[i][b];
+        if (d.winner != kNoNode && d.winner == nodes_[i][b]) ++won_[i][b];
       }
       for (const Contribution& c : d.contributions) {
         if (c.weight <= 0) continue;
         for (std::size_t b = 0; b < names_.size(); ++b) {
-          if (c.behavior == names_[b]) ++active_[i][b];
+          if (c.behavior == nodes_[i][b]) ++active_[i][b];
         }
       }
       if (ticks_ > 0 && d.winner != last_[i]) ++switches_[i];
@@ -294,7 +316,8 @@ class ArbitrationMetric : public Metric {
   std::vector<std::string> names_;
   std::vector<std::vector<long long>> won_, active_;
   std::vector<long long> idle_, switches_;
-  std::vector<std::string> last_;
+  std::vector<NodeId> last_;                // the winner of the previous tick
+  std::vector<std::vector<NodeId>> nodes_;  // per robot, per listed behaviour
   std::uint64_t ticks_ = 0;
 };
 

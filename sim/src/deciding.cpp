@@ -1,6 +1,6 @@
 // Phase 3, deciding: every controller on its robot's percept, in parallel (each writes only
-// its own decision); state changes and sent messages become events, merged in robot order so
-// that the log never depends on the thread count.
+// its own decision); then the decisions' state changes and sent messages become events, in
+// robot order, so that the log never depends on the thread count.
 #include "prefetch_ahead.h"
 #include "vehicles/core/controller_hints.h"
 #include "vehicles/core/prefetch.h"
@@ -21,24 +21,26 @@ void World::Impl::decideAll() {
       r.controller.step(r.percept, r.decision);  // reuses the decision's storage
       r.command = r.decision.command;
       r.outbox = r.decision.outbox;
-      auto& ev = robot_events[i];
-      ev.clear();
-      for (const auto& c : r.decision.state_changes) {
-        Event& e = appendEvent(ev, Event::Kind::StateChange, tick, time_s(), static_cast<int>(i));
-        e.machine = c.machine;
-        e.from = c.from;
-        e.to = c.to;
-      }
-      for (const auto& m : r.outbox) {
-        Event& e = appendEvent(ev, Event::Kind::Sent, tick, time_s(), static_cast<int>(i));
-        e.channel = m.channel;
-        e.payload = m.payload;
-      }
+      has_events[i] = !r.decision.state_changes.empty() || !r.outbox.empty();
     }
   });
-  // Merge in robot order, so the log never depends on the thread count.
-  for (auto& ev : robot_events) {
-    for (auto& e : ev) events.push_back(std::move(e));
+  // The decisions' state changes and sent messages become events, in robot order (so the log
+  // never depends on the thread count): plain records, cheaper to write here than to gather
+  // per worker and merge.
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    if (!has_events[i]) continue;
+    const Decision& d = robots[i].decision;
+    for (const auto& c : d.state_changes) {
+      Event& e = appendEvent(events, Event::Kind::StateChange, tick, time_s(), static_cast<int>(i));
+      e.machine = c.machine;
+      e.from = c.from;
+      e.to = c.to;
+    }
+    for (const auto& m : d.outbox) {
+      Event& e = appendEvent(events, Event::Kind::Sent, tick, time_s(), static_cast<int>(i));
+      e.channel = m.channel;
+      e.payload = m.payload;
+    }
   }
 }
 

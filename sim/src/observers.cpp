@@ -2,25 +2,27 @@
 
 namespace vehicles::sim {
 
-Json eventToJson(const Event& e) {
+Json eventToJson(const World& world, const Event& e) {
   Json j = {{"tick", e.tick}, {"time_s", e.time_s}, {"robot", e.robot}};
   switch (e.kind) {
-    case Event::Kind::StateChange:
+    case Event::Kind::StateChange: {
+      const Controller& c = world.robot(e.robot).controller;
       j["kind"] = "state";
-      j["machine"] = e.machine;
-      j["from"] = e.from;
-      j["to"] = e.to;
+      j["machine"] = c.nodeName(e.machine);
+      j["from"] = c.stateName(e.machine, e.from);
+      j["to"] = c.stateName(e.machine, e.to);
       break;
+    }
     case Event::Kind::Sent:
       j["kind"] = "sent";
       j["channel"] = e.channel;
-      j["payload"] = e.payload;
+      j["payload"] = e.payload.text();
       break;
     case Event::Kind::Received:
       j["kind"] = "received";
       j["sender"] = e.other;
       j["channel"] = e.channel;
-      j["payload"] = e.payload;
+      j["payload"] = e.payload.text();
       j["distance_m"] = e.distance_m;
       break;
     case Event::Kind::Collision:
@@ -40,7 +42,7 @@ Json eventToJson(const Event& e) {
 }
 
 void EventLogWriter::onStep(const World& world) {
-  for (const Event& e : world.events()) out_ << eventToJson(e).dump() << '\n';
+  for (const Event& e : world.events()) out_ << eventToJson(world, e).dump() << '\n';
 }
 
 Json traceHeader(const World& world, std::uint64_t every) {
@@ -52,7 +54,9 @@ Json traceRobot(const World& world, int id) {
   const RobotState& r = world.robot(id);
   Json behaviors = Json::array();
   for (const auto& c : r.decision.contributions) {
-    behaviors.push_back({{"name", c.behavior}, {"activation", c.activation}, {"share", c.weight}});
+    behaviors.push_back({{"name", r.controller.nodeName(c.behavior)},
+                         {"activation", c.activation},
+                         {"share", c.weight}});
   }
   Json sensors = Json::object();
   for (const auto& [name, group] : r.percept.groups) {
@@ -63,12 +67,12 @@ Json traceRobot(const World& world, int id) {
   for (const Message& m : r.percept.inbox) {
     inbox.push_back({{"sender", m.sender},
                      {"channel", m.channel},
-                     {"payload", m.payload},
+                     {"payload", m.payload.text()},
                      {"distance_m", m.distance_m}});
   }
   Json sent = Json::array();
   for (const OutgoingMessage& m : r.outbox) {
-    sent.push_back({{"channel", m.channel}, {"payload", m.payload}});
+    sent.push_back({{"channel", m.channel}, {"payload", m.payload.text()}});
   }
   return {{"id", id},
           {"x_m", r.pose.x_m},
@@ -77,12 +81,12 @@ Json traceRobot(const World& world, int id) {
           {"left", r.command.left},
           {"right", r.command.right},
           {"state", r.controller.state()},
-          {"winner", r.decision.winner},
+          {"winner", r.controller.nodeName(r.decision.winner)},
           {"behaviors", behaviors},
           {"sensors", sensors},
           {"inbox", inbox},
           {"sent", sent},
-          {"flags", r.controller.memory().flags}};
+          {"flags", r.controller.memory().flags.texts()}};
 }
 
 Json traceLine(const World& world, const std::vector<Event>& events) {
@@ -91,7 +95,7 @@ Json traceLine(const World& world, const std::vector<Event>& events) {
     robots.push_back(traceRobot(world, static_cast<int>(i)));
   }
   Json logged = Json::array();
-  for (const Event& e : events) logged.push_back(eventToJson(e));
+  for (const Event& e : events) logged.push_back(eventToJson(world, e));
   return {
       {"tick", world.tick()}, {"time_s", world.time_s()}, {"robots", robots}, {"events", logged}};
 }

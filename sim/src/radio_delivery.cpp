@@ -84,8 +84,7 @@ void World::Impl::deliver() {
         if (rr.channel != -1 && m.channel != rr.channel) continue;
         if (tr.loss_probability > 0 && loss.uniform() < tr.loss_probability) continue;
         if (rx.percept.inbox.size() >= buffer) continue;
-        // (braced: clang 14 has no parenthesized aggregate initialization for emplace_back)
-        rx.percept.inbox.push_back(Message{m.channel, m.payload, s, d});
+        rx.percept.inbox.push_back({m.channel, m.payload, s, d});
         inboxes_filled = true;
         ++delivered;
         Event& e = appendEvent(events, Event::Kind::Received, tick, time_s(), int(r), s);

@@ -170,7 +170,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   s.previous.push_back(pose);
   s.trig.emplace_back();
   s.blocker.resize(s.robots.size() * s.def.lights.size(), Impl::kNoBox);
-  s.robot_events.emplace_back();
+  s.has_events.push_back(0);
   auto& consts = s.constants[model.get()];
   if (consts.empty()) {
     for (const auto& g : model->groups) {
@@ -230,7 +230,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
     s.trig.pop_back();
     s.blocker.resize(s.robots.size() * s.def.lights.size());
     s.previous.pop_back();
-    s.robot_events.pop_back();
+    s.has_events.pop_back();
     s.robot_constants.pop_back();
     s.group_begin.pop_back();
     s.group_slots.resize(s.group_begin.back());

@@ -32,8 +32,7 @@
 
 namespace vehicles::sim {
 
-// A new event at the end of log, built in place (an Event holds four strings: building one
-// aside and moving it in costs more than the message it records).
+// A new event at the end of log.
 inline Event& appendEvent(std::vector<Event>& log, Event::Kind kind, std::uint64_t tick,
                           double time_s, int robot, int other = -1) {
   Event& e = log.emplace_back();
@@ -52,8 +51,8 @@ struct World::Impl {
   std::vector<RobotState> robots;
   std::vector<Observer*> observers;
   std::vector<Event> events;
-  std::vector<std::vector<Event>> robot_events;  // per robot, merged in id order
-  std::vector<Pose> previous;                    // poses before the last integration
+  std::vector<std::uint8_t> has_events;  // per robot: its decision holds events (deciding)
+  std::vector<Pose> previous;            // poses before the last integration
   std::uint64_t tick = 0;
   detail::Grid box_grid, robot_grid;
   double grid_cell_m = 0.2;   // robot_grid's cell size as asked for (see addRobot)

@@ -26,26 +26,28 @@ using vehicles::Decision;
 using vehicles::Json;
 using vehicles::Percept;
 using vehicles::Proposal;
+using vehicles::testing::named;
+using vehicles::testing::NamedDecision;
 namespace vt = vehicles::testing;
 
 using vehicles::testsupport::kEpuckYaws;
 
 using vehicles::testsupport::Rig;
 
-const Contribution& contribution(const Decision& d, const std::string& name) {
+const NamedDecision::Contribution& contribution(const NamedDecision& d, const std::string& name) {
   for (const auto& c : d.contributions) {
     if (c.behavior == name) return c;
   }
   throw std::runtime_error("no contribution named " + name);
 }
 
-std::vector<std::string> names(const Decision& d) {
+std::vector<std::string> names(const NamedDecision& d) {
   std::vector<std::string> out;
   for (const auto& c : d.contributions) out.push_back(c.behavior);
   return out;
 }
 
-double weightSum(const Decision& d) {
+double weightSum(const NamedDecision& d) {
   double s = 0.0;
   for (const auto& c : d.contributions) s += c.weight;
   return s;
@@ -77,7 +79,7 @@ struct Row {
 void checkRow(const Rig& rig, const char* arbiter, const Row& row) {
   CAPTURE(row.a, row.b, row.c);
   Controller controller = rig.build(threeMocks(arbiter, row.a, row.b, row.c));
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   CHECK_THAT(d.command.left, WithinAbs(row.left, 1e-12));
   CHECK_THAT(d.command.right, WithinAbs(row.right, 1e-12));
   CHECK_THAT(d.activation, WithinAbs(row.activation, 1e-12));
@@ -118,10 +120,10 @@ TEST_CASE("subsumption evaluates suppressed layers and reports them with weight 
   Rig rig;
   Controller controller =
       rig.build(threeMocks(R"({"type": "subsumption", "layers": ["a", "b", "c"]})", 0.9, 0.7, 0.4));
-  const Decision d = controller.step(Percept{});
-  CHECK(contribution(d, "b") == Contribution{"b", 0.7, 0.0});
-  CHECK(contribution(d, "c") == Contribution{"c", 0.4, 0.0});
-  CHECK(contribution(d, "a") == Contribution{"a", 0.9, 1.0});
+  const auto d = named(controller, controller.step(Percept{}));
+  CHECK(contribution(d, "b") == NamedDecision::Contribution{"b", 0.7, 0.0});
+  CHECK(contribution(d, "c") == NamedDecision::Contribution{"c", 0.4, 0.0});
+  CHECK(contribution(d, "a") == NamedDecision::Contribution{"a", 0.9, 1.0});
   CHECK(rig.calls("a") == 1);
   CHECK(rig.calls("b") == 1);
   CHECK(rig.calls("c") == 1);
@@ -155,11 +157,11 @@ TEST_CASE("weighted: a per-input threshold removes an input from the fusion", "[
   Controller controller = rig.build(threeMocks(
       R"({"type": "weighted", "inputs": [{"use": "a", "weight": 3, "threshold": 0.6}, "b"]})", 0.5,
       1.0, 0.0));
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   CHECK(d.command == vehicles::WheelCommand{1.0, 0.0});
   CHECK(d.winner == "b");
-  CHECK(contribution(d, "a") == Contribution{"a", 0.5, 0.0});
-  CHECK(contribution(d, "b") == Contribution{"b", 1.0, 1.0});
+  CHECK(contribution(d, "a") == NamedDecision::Contribution{"a", 0.5, 0.0});
+  CHECK(contribution(d, "b") == NamedDecision::Contribution{"b", 1.0, 1.0});
 }
 
 // --- winner-take-all -----------------------------------------------------------------------
@@ -189,7 +191,7 @@ TEST_CASE("winner_take_all: on equal weight x activation the first listed wins, 
     Controller controller = rig.build(
         threeMocks((std::string(R"({"type": "winner_take_all", "inputs": )") + order + "}").c_str(),
                    0.7, 0.7, 0.0));
-    const Decision d = controller.step(Percept{});
+    const auto d = named(controller, controller.step(Percept{}));
     const std::string first = Json::parse(order)[0];
     CHECK(d.winner == first);
     CHECK(d.command ==
@@ -203,13 +205,13 @@ TEST_CASE("winner_take_all: threshold and a zero weight keep an input from winni
     Controller controller = rig.build(threeMocks(
         R"({"type": "winner_take_all", "inputs": [{"use": "a", "threshold": 0.8}, "b"]})", 0.8, 0.1,
         0.0));
-    CHECK(controller.step(Percept{}).winner == "b");  // 0.8 is not above 0.8
+    CHECK(named(controller, controller.step(Percept{})).winner == "b");  // 0.8 is not above 0.8
   }
   SECTION("weight 0") {
     Controller controller = rig.build(
         threeMocks(R"({"type": "winner_take_all", "inputs": [{"use": "a", "weight": 0}, "b"]})",
                    1.0, 0.1, 0.0));
-    CHECK(controller.step(Percept{}).winner == "b");
+    CHECK(named(controller, controller.step(Percept{})).winner == "b");
   }
 }
 
@@ -251,7 +253,7 @@ TEST_CASE("voting picks the best-scoring candidate over a small candidate set", 
         R"({"type": "voting", "inputs": ["a", "b"], "speeds": [0.5], "turns": [-0.5, 0, 0.5],
             "spread": 0.25})");
     Controller controller = rig.build(config);
-    const Decision d = controller.step(Percept{});
+    const auto d = named(controller, controller.step(Percept{}));
     CHECK_THAT(d.command.left, WithinAbs(0.5, 1e-12));
     CHECK_THAT(d.command.right, WithinAbs(0.5, 1e-12));
     CHECK(d.activation == 1.0);  // the strongest active input
@@ -274,7 +276,7 @@ TEST_CASE("voting picks the best-scoring candidate over a small candidate set", 
         R"({"type": "voting", "inputs": ["a", {"use": "b", "weight": 2}], "speeds": [0.5],
             "turns": [-0.5, 0, 0.5], "spread": 0.25})");
     Controller controller = rig.build(config);
-    const Decision d = controller.step(Percept{});
+    const auto d = named(controller, controller.step(Percept{}));
     CHECK_THAT(d.command.left, WithinAbs(0.0, 1e-12));
     CHECK_THAT(d.command.right, WithinAbs(1.0, 1e-12));
     CHECK(d.winner == "b");
@@ -288,9 +290,9 @@ TEST_CASE("voting picks the best-scoring candidate over a small candidate set", 
         R"({"type": "voting", "inputs": ["a", {"use": "b", "weight": 2, "threshold": 0.6}],
             "speeds": [0.5], "turns": [-0.5, 0, 0.5], "spread": 0.25})");
     Controller controller = rig.build(config);
-    const Decision d = controller.step(Percept{});
+    const auto d = named(controller, controller.step(Percept{}));
     CHECK(d.command == vehicles::WheelCommand{0.5, 0.5});
-    CHECK(contribution(d, "b") == Contribution{"b", 0.6, 0.0});
+    CHECK(contribution(d, "b") == NamedDecision::Contribution{"b", 0.6, 0.0});
     CHECK(contribution(d, "a").weight == 1.0);
   }
 }
@@ -309,7 +311,7 @@ TEST_CASE("voting: on a tie the first candidate wins", "[arbiters]") {
     config["arbiter"] = Json::parse(R"({"type": "voting", "inputs": ["a", "b"], "speeds": [0.5]})");
     config["arbiter"]["turns"] = Json::parse(turns);
     Controller controller = rig.build(config);
-    const Decision d = controller.step(Percept{});
+    const auto d = named(controller, controller.step(Percept{}));
     const double first = Json::parse(turns)[0];
     // Candidate (0.5, t): left = 0.5 - t, right = 0.5 + t.
     CHECK_THAT(d.command.left, WithinAbs(0.5 - first, 1e-12));
@@ -328,7 +330,7 @@ TEST_CASE("voting: an active decision has shares summing to 1 even when every vo
   Controller controller = rig.build(R"({
     "behaviors": {"a": {"type": "mock", "left": 0.2, "right": 0.4}},
     "arbiter": {"type": "voting", "inputs": ["a"], "spread": 0.001}})");
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   REQUIRE(d.activation == 1.0);
   CHECK_THAT(weightSum(d), WithinAbs(1.0, 1e-12));
   CHECK(d.winner == "a");
@@ -363,11 +365,11 @@ TEST_CASE("a root threshold makes a weakly active controller stop", "[arbiters]"
   Controller controller = rig.build(
       threeMocks(R"({"use": {"type": "subsumption", "layers": ["a", "b"]}, "threshold": 0.5})", 0.4,
                  0.0, 0.0));
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   CHECK(d.command == vehicles::WheelCommand{});
   CHECK(d.activation == 0.0);
   CHECK(d.winner.empty());
-  CHECK(contribution(d, "a") == Contribution{"a", 0.4, 0.0});
+  CHECK(contribution(d, "a") == NamedDecision::Contribution{"a", 0.4, 0.0});
 }
 
 // --- per-input settings, nesting and evaluate-once ------------------------------------------
@@ -407,7 +409,7 @@ TEST_CASE("nesting: a named arbiter under behaviors, referenced by name", "[arbi
       "fused": {"type": "weighted", "inputs": [{"use": "a", "weight": 3}, "b"]}
     },
     "arbiter": {"type": "subsumption", "layers": ["c", "fused"]}})");
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   CHECK_THAT(d.command.left, WithinAbs(0.52, 1e-12));
   CHECK_THAT(d.command.right, WithinAbs(0.36, 1e-12));
   CHECK(d.winner == "a");
@@ -415,7 +417,7 @@ TEST_CASE("nesting: a named arbiter under behaviors, referenced by name", "[arbi
   CHECK(names(d) == std::vector<std::string>{"c", "a", "b"});
   CHECK_THAT(contribution(d, "a").weight, WithinAbs(0.6, 1e-12));
   CHECK_THAT(contribution(d, "b").weight, WithinAbs(0.4, 1e-12));
-  CHECK(contribution(d, "c") == Contribution{"c", 0.0, 0.0});
+  CHECK(contribution(d, "c") == NamedDecision::Contribution{"c", 0.0, 0.0});
   CHECK(controller.nodeNames() == std::vector<std::string>{"a", "b", "c", "fused", "/arbiter"});
 }
 
@@ -424,7 +426,7 @@ TEST_CASE("an inline behaviour is named by its JSON pointer", "[arbiters]") {
   Controller controller = rig.build(R"({
     "arbiter": {"type": "subsumption",
                 "layers": [{"type": "mock", "activation": 0.0}, {"type": "mock", "left": 0.3}]}})");
-  const Decision d = controller.step(Percept{});
+  const auto d = named(controller, controller.step(Percept{}));
   CHECK(d.winner == "/arbiter/layers/1");
   CHECK(d.command == vehicles::WheelCommand{0.3, 0.0});
   CHECK(rig.calls("/arbiter/layers/0") == 1);
@@ -450,13 +452,13 @@ TEST_CASE("each behaviour is evaluated exactly once per tick even when reference
     CAPTURE(tick);
     Percept p;
     p.tick = static_cast<std::uint64_t>(tick);
-    const Decision d = controller.step(p);
+    const auto d = named(controller, controller.step(p));
     CHECK(rig.calls("a") == tick);
     CHECK(rig.calls("b") == tick);
     // One trace entry per behaviour, merged.
     CHECK(names(d) == std::vector<std::string>{"a", "b"});
     CHECK_THAT(contribution(d, "a").weight, WithinAbs(1.0, 1e-12));
-    CHECK(contribution(d, "b") == Contribution{"b", 1.0, 0.0});
+    CHECK(contribution(d, "b") == NamedDecision::Contribution{"b", 1.0, 0.0});
     CHECK_THAT(d.command.left, WithinAbs(0.2, 1e-12));
     CHECK_THAT(d.command.right, WithinAbs(0.6, 1e-12));
   }
@@ -493,7 +495,7 @@ TEST_CASE("the trace names the winning layer at each tick", "[arbiters]") {
                           .time(0.032 * static_cast<double>(tick))
                           .build();
     ++tick;
-    const Decision d = controller.step(p);
+    const auto d = named(controller, controller.step(p));
     CHECK(d.winner == t.winner);
     REQUIRE(names(d) == std::vector<std::string>{"avoid", "flee", "cruise"});
     for (const auto& c : d.contributions) {
@@ -518,20 +520,20 @@ TEST_CASE("Arbitration::winner and accumulate", "[arbiters]") {
   using vehicles::Arbitration;
   SECTION("winner: largest share, first on ties, empty when nothing has a share") {
     Arbitration r;
-    r.contributions = {{"x", 1.0, 0.25}, {"y", 1.0, 0.375}, {"z", 1.0, 0.375}};
-    CHECK(r.winner() == "y");
-    r.contributions = {{"x", 1.0, 0.0}, {"y", 0.5, 0.0}};
-    CHECK(r.winner().empty());
-    CHECK(Arbitration{}.winner().empty());
+    r.contributions = {{7, 1.0, 0.25}, {8, 1.0, 0.375}, {9, 1.0, 0.375}};
+    CHECK(r.winner() == 8);
+    r.contributions = {{7, 1.0, 0.0}, {8, 0.5, 0.0}};
+    CHECK(r.winner() == vehicles::kNoNode);
+    CHECK(Arbitration{}.winner() == vehicles::kNoNode);
   }
   SECTION("accumulate scales by the share and merges entries of the same behaviour") {
-    std::vector<Contribution> out = {{"a", 0.2, 0.5}};
+    std::vector<Contribution> out = {{0, 0.2, 0.5}};
     Arbitration child;
-    child.contributions = {{"a", 0.6, 1.0}, {"b", 0.3, 0.0}};
+    child.contributions = {{0, 0.6, 1.0}, {1, 0.3, 0.0}};
     vehicles::accumulate(out, child, 0.25);
-    // a: activation max(0.2, 0.6) = 0.6, weight 0.5 + 0.25 x 1 = 0.75; b appended at 0.
+    // 0: activation max(0.2, 0.6) = 0.6, weight 0.5 + 0.25 x 1 = 0.75; 1 appended at 0.
     REQUIRE(out.size() == 2);
-    CHECK(out[0] == Contribution{"a", 0.6, 0.75});
-    CHECK(out[1] == Contribution{"b", 0.3, 0.0});
+    CHECK(out[0] == Contribution{0, 0.6, 0.75});
+    CHECK(out[1] == Contribution{1, 0.3, 0.0});
   }
 }

@@ -24,6 +24,8 @@ using vehicles::Json;
 using vehicles::OutgoingMessage;
 using vehicles::Percept;
 using vehicles::StateChange;
+using vehicles::testing::named;
+using vehicles::testing::NamedDecision;
 using vehicles::testing::PerceptBuilder;
 namespace vt = vehicles::testing;
 
@@ -63,12 +65,12 @@ class Script {
   std::uint64_t tick_ = 0;
 };
 
-bool sent(const Decision& d, const std::string& payload) {
+bool sent(const NamedDecision& d, const std::string& payload) {
   return std::any_of(d.outbox.begin(), d.outbox.end(),
-                     [&](const OutgoingMessage& m) { return m.payload == payload; });
+                     [&](const OutgoingMessage& m) { return m.payload.text() == payload; });
 }
 
-std::vector<std::string> traced(const Decision& d) {
+std::vector<std::string> traced(const NamedDecision& d) {
   std::vector<std::string> out;
   for (const auto& c : d.contributions) out.push_back(c.behavior);
   return out;
@@ -101,7 +103,7 @@ TEST_CASE("mobbing: the robot starts avoiding, cruising when nothing is seen", "
   CHECK(robot.state() == "avoid");
   CHECK(robot.sensorGroups() == std::vector<std::string>{"light", "proximity"});
   Script script;
-  const Decision d = robot.step(script.next());
+  const auto d = named(robot, robot.step(script.next()));
   CHECK(robot.state() == "avoid");
   CHECK(d.winner == "cruise");
   CHECK(d.command == vehicles::WheelCommand{0.5, 0.5});
@@ -118,7 +120,7 @@ TEST_CASE("mobbing: hearing \"must mob\" answers \"ok\" and switches to mob in t
   Controller robot = loadMobbing(rig.registry);
   Script script;
   robot.step(script.next());
-  const Decision d = robot.step(script.next(0.0, {"must mob"}));
+  const auto d = named(robot, robot.step(script.next(0.0, {"must mob"})));
   CHECK(robot.state() == "mob");
   REQUIRE(d.state_changes.size() == 1);
   CHECK(d.state_changes[0].machine == kMachine);
@@ -129,7 +131,7 @@ TEST_CASE("mobbing: hearing \"must mob\" answers \"ok\" and switches to mob in t
   CHECK(std::all_of(d.outbox.begin(), d.outbox.end(), [](const OutgoingMessage& m) {
     return m == OutgoingMessage{1, "ok"};
   }));
-  CHECK(robot.memory().sent.count("ok") == 1);
+  CHECK(robot.memory().sent.contains("ok"));
   // The new state's arbiter decides already in this tick.
   CHECK(traced(d) == std::vector<std::string>{"chase", "avoid", "cruise"});
 }
@@ -141,14 +143,14 @@ TEST_CASE("mobbing: a caller (\"must mob\" sent while light max > 0.9) mobs on h
   Script script;
 
   // Light 0.95 from the left: max = 0.95 cos(1.5708 - pi/2) ~ 0.95 > 0.9 -> call.
-  const Decision call = robot.step(script.next(0.95));
+  const auto call = named(robot, robot.step(script.next(0.95)));
   CHECK(robot.state() == "avoid");
   CHECK(call.outbox == std::vector<OutgoingMessage>{{1, "must mob"}});
   CHECK(call.winner == "flee");
   CHECK(call.command.left > call.command.right);  // fleeing: turns away from the light
-  CHECK(robot.memory().sent.count("must mob") == 1);
+  CHECK(robot.memory().sent.contains("must mob"));
 
-  const Decision ack = robot.step(script.next(0.95, {"ok"}));
+  const auto ack = named(robot, robot.step(script.next(0.95, {"ok"})));
   CHECK(robot.state() == "mob");
   REQUIRE(ack.state_changes.size() == 1);
   CHECK(ack.state_changes[0].machine == kMachine);
@@ -173,7 +175,7 @@ TEST_CASE(
   SECTION("calling and hearing \"ok\" in the same first tick does not switch yet") {
     // Transitions are checked before the state's "while" rules send the call.
     Script script;
-    const Decision first = robot.step(script.next(0.95, {"ok"}));
+    const auto first = named(robot, robot.step(script.next(0.95, {"ok"})));
     CHECK(sent(first, "must mob"));
     CHECK(robot.state() == "avoid");
     CHECK(first.state_changes.empty());
@@ -187,7 +189,7 @@ TEST_CASE("mobbing: \"ok\" without having called does not switch", "[state_machi
   Controller robot = loadMobbing(rig.registry);
   Script script;
   for (int i = 0; i < 10; ++i) {
-    const Decision d = robot.step(script.next(0.3, {"ok"}));  // light too weak to call
+    const auto d = named(robot, robot.step(script.next(0.3, {"ok"})));  // light too weak to call
     CHECK(d.state_changes.empty());
     CHECK(d.outbox.empty());
   }
@@ -206,7 +208,7 @@ TEST_CASE("mobbing: nothing switches back from mob", "[state_machine]") {
     const double light = (i % 3 == 0) ? 0.95 : 0.0;
     const std::vector<std::string> in =
         (i % 5 == 0) ? std::vector<std::string>{"ok"} : std::vector<std::string>{};
-    const Decision d = robot.step(script.next(light, in));
+    const auto d = named(robot, robot.step(script.next(light, in)));
     CHECK(d.state_changes.empty());
     CHECK_FALSE(sent(d, "must mob"));  // the mob state never calls
   }
@@ -220,9 +222,9 @@ TEST_CASE("mobbing: the mob state keeps answering \"must mob\" with \"ok\"", "[s
   robot.step(script.next(0.0, {"must mob"}));
   REQUIRE(robot.state() == "mob");
   for (int i = 0; i < 5; ++i) {
-    const Decision quiet = robot.step(script.next());
+    const auto quiet = named(robot, robot.step(script.next()));
     CHECK(quiet.outbox.empty());
-    const Decision asked = robot.step(script.next(0.5, {"must mob"}));
+    const auto asked = named(robot, robot.step(script.next(0.5, {"must mob"})));
     CHECK(asked.outbox == std::vector<OutgoingMessage>{{1, "ok"}});
     CHECK(asked.state_changes.empty());
   }
@@ -242,7 +244,7 @@ TEST_CASE("mobbing: reset() returns to avoid and clears memory", "[state_machine
   CHECK(robot.memory().sent.empty());
   CHECK(robot.memory().flags.empty());
   // The call is forgotten: "ok" alone no longer switches.
-  const Decision d = robot.step(script.next(0.0, {"ok"}));
+  const auto d = named(robot, robot.step(script.next(0.0, {"ok"})));
   CHECK(robot.state() == "avoid");
   CHECK(d.state_changes.empty());
   CHECK(d.winner == "cruise");
@@ -260,17 +262,17 @@ TEST_CASE("in_state_for_s counts from entering the state (first tick, then each 
       "transitions": [{"from": "a", "to": "b", "when": {"in_state_for_s": 2}},
                       {"from": "b", "to": "a", "when": {"in_state_for_s": 1}}]}})");
   // Entered a at the first tick, t = 1.0 (not at t = 0).
-  CHECK(c.step(inbox({}, 1.0)).winner == "A");
-  CHECK(c.step(inbox({}, 2.5)).winner == "A");  // 1.5 s < 2 s
+  CHECK(named(c, c.step(inbox({}, 1.0))).winner == "A");
+  CHECK(named(c, c.step(inbox({}, 2.5))).winner == "A");  // 1.5 s < 2 s
   CHECK(c.state() == "a");
-  CHECK(rig.calls("B") == 0);                    // B is not on the active path yet
-  const Decision to_b = c.step(inbox({}, 3.0));  // 3.0 - 1.0 = 2.0 >= 2
+  CHECK(rig.calls("B") == 0);                          // B is not on the active path yet
+  const auto to_b = named(c, c.step(inbox({}, 3.0)));  // 3.0 - 1.0 = 2.0 >= 2
   CHECK(c.state() == "b");
   CHECK(to_b.winner == "B");
-  CHECK(to_b.state_changes == std::vector<StateChange>{{"/arbiter", "a", "b", 3.0}});
+  CHECK(to_b.state_changes == std::vector<NamedDecision::StateChange>{{"/arbiter", "a", "b", 3.0}});
   CHECK(c.step(inbox({}, 3.5)).state_changes.empty());  // 0.5 s in b
-  const Decision to_a = c.step(inbox({}, 4.0));         // 1.0 s in b
-  CHECK(to_a.state_changes == std::vector<StateChange>{{"/arbiter", "b", "a", 4.0}});
+  const auto to_a = named(c, c.step(inbox({}, 4.0)));   // 1.0 s in b
+  CHECK(to_a.state_changes == std::vector<NamedDecision::StateChange>{{"/arbiter", "b", "a", 4.0}});
   CHECK(c.state() == "a");
   CHECK(rig.calls("A") == 3);  // t = 1.0, 2.5, 4.0
   CHECK(rig.calls("B") == 2);  // t = 3.0, 3.5
@@ -303,11 +305,11 @@ TEST_CASE("flags: set and clear actions with the flag condition", "[state_machin
   CHECK(c.memory().flags.empty());
   c.step(lightValues(lit, 0.1));  // the transition is checked before the rule sets the flag
   CHECK(c.state() == "a");
-  CHECK(c.memory().flags == std::set<std::string>{"seen"});
+  CHECK(c.memory().flags.texts() == std::vector<std::string>{"seen"});
   c.step(lightValues(lit, 0.2));
   CHECK(c.state() == "b");
-  CHECK(c.memory().flags.count("seen") == 1);  // still lit: not cleared
-  c.step(lightValues(dark, 0.3));              // b's rule clears it...
+  CHECK(c.memory().flags.contains("seen"));  // still lit: not cleared
+  c.step(lightValues(dark, 0.3));            // b's rule clears it...
   CHECK(c.state() == "b");
   CHECK(c.memory().flags.empty());
   c.step(lightValues(dark, 0.4));  // ...and "not flag" takes it back
@@ -323,11 +325,11 @@ TEST_CASE("transition actions run send, then set, then clear", "[state_machine]"
       "transitions": [{"from": "a", "to": "b", "when": {"received": "go"},
                        "send": ["hello", {"payload": "there", "channel": 4}],
                        "set": ["x", "y"], "clear": "x"}]}})");
-  const Decision d = c.step(inbox({"go"}));
+  const auto d = named(c, c.step(inbox({"go"})));
   CHECK(c.state() == "b");
   CHECK(d.outbox == std::vector<OutgoingMessage>{{1, "hello"}, {4, "there"}});
-  CHECK(c.memory().sent == std::set<std::string>{"hello", "there"});
-  CHECK(c.memory().flags == std::set<std::string>{"y"});  // x set, then cleared
+  CHECK(c.memory().sent.texts() == std::vector<std::string>{"hello", "there"});
+  CHECK(c.memory().flags.texts() == std::vector<std::string>{"y"});  // x set, then cleared
 }
 
 TEST_CASE("not / any / all combine conditions", "[state_machine]") {
@@ -372,9 +374,9 @@ TEST_CASE("\"from\" may list several states", "[state_machine]") {
   c.step(inbox({"home"}));
   c.step(inbox({"next"}));
   CHECK(c.state() == "b");
-  const Decision d = c.step(inbox({"jump"}));  // from b
+  const auto d = named(c, c.step(inbox({"jump"})));  // from b
   CHECK(c.state() == "c");
-  CHECK(d.state_changes == std::vector<StateChange>{{"/arbiter", "b", "c", 0.0}});
+  CHECK(d.state_changes == std::vector<NamedDecision::StateChange>{{"/arbiter", "b", "c", 0.0}});
 }
 
 TEST_CASE("the first matching transition wins and at most one fires per tick", "[state_machine]") {
@@ -387,14 +389,16 @@ TEST_CASE("the first matching transition wins and at most one fires per tick", "
                       {"from": "a", "to": "c", "when": {"received": "go"}, "send": "went c"},
                       {"from": "b", "to": "c", "when": {"received": "go"}},
                       {"from": "c", "to": "a", "when": {"received": "never"}}]}})");
-  const Decision first = c.step(inbox({"go"}));
+  const auto first = named(c, c.step(inbox({"go"})));
   CHECK(c.state() == "b");  // not c, and not on to c through b -> c
-  CHECK(first.state_changes == std::vector<StateChange>{{"/arbiter", "a", "b", 0.0}});
+  CHECK(first.state_changes ==
+        std::vector<NamedDecision::StateChange>{{"/arbiter", "a", "b", 0.0}});
   CHECK(first.outbox ==
         std::vector<OutgoingMessage>{{1, "went b"}});  // the loser's actions don't run
-  const Decision second = c.step(inbox({"go"}, 1.0));
+  const auto second = named(c, c.step(inbox({"go"}, 1.0)));
   CHECK(c.state() == "c");
-  CHECK(second.state_changes == std::vector<StateChange>{{"/arbiter", "b", "c", 1.0}});
+  CHECK(second.state_changes ==
+        std::vector<NamedDecision::StateChange>{{"/arbiter", "b", "c", 1.0}});
   CHECK(second.outbox.empty());
 }
 
@@ -413,8 +417,8 @@ TEST_CASE("while rules without \"when\" run every tick; with \"when\" only when 
   }
   CHECK(c.memory().flags.empty());
   CHECK(c.step(inbox({"q"})).outbox == std::vector<OutgoingMessage>{{1, "ping"}, {3, "pong"}});
-  CHECK(c.memory().flags == std::set<std::string>{"asked"});
-  CHECK(c.memory().sent == std::set<std::string>{"ping", "pong"});
+  CHECK(c.memory().flags.texts() == std::vector<std::string>{"asked"});
+  CHECK(c.memory().sent.texts() == std::vector<std::string>{"ping", "pong"});
 }
 
 TEST_CASE("sensor conditions: max, mean, left and right, above and below (strict)",
@@ -483,12 +487,12 @@ TEST_CASE("a state whose arbiter is below its threshold proposes nothing", "[sta
     "behaviors": {"A": {"type": "mock", "left": 0.7, "right": 0.7, "activation": 0.3}},
     "arbiter": {"type": "state_machine", "initial": "s",
       "states": {"s": {"arbiter": {"use": "A", "threshold": 0.5}}}}})");
-  const Decision d = c.step(Percept{});
+  const auto d = named(c, c.step(Percept{}));
   CHECK(d.command == vehicles::WheelCommand{});
   CHECK(d.activation == 0.0);
   CHECK(d.winner.empty());
   REQUIRE(d.contributions.size() == 1);
-  CHECK(d.contributions[0] == vehicles::Contribution{"A", 0.3, 0.0});
+  CHECK(d.contributions[0] == NamedDecision::Contribution{"A", 0.3, 0.0});
 }
 
 TEST_CASE("Controller::state() lists every machine; sensorGroups() what any node reads",
@@ -505,10 +509,10 @@ TEST_CASE("Controller::state() lists every machine; sensorGroups() what any node
       },
       "arbiter": {"type": "subsumption", "layers": ["alpha", "beta"]}})");
     CHECK(c.state() == "alpha=a1, beta=b1");
-    const Decision d = c.step(inbox({"go"}));
+    const auto d = named(c, c.step(inbox({"go"})));
     // beta is suppressed by alpha but still evaluated, so it transitions.
     CHECK(c.state() == "alpha=a1, beta=b2");
-    CHECK(d.state_changes == std::vector<StateChange>{{"beta", "b1", "b2", 0.0}});
+    CHECK(d.state_changes == std::vector<NamedDecision::StateChange>{{"beta", "b1", "b2", 0.0}});
     CHECK(rig.calls("A") == 1);  // reached through both machines, evaluated once
   }
   SECTION("no machine: empty") {

@@ -90,8 +90,8 @@ TEST_CASE("actions send, set and clear in that order", "[conditions]") {
   RecordingContext ctx;
   actions.run(ctx);
   CHECK(ctx.sent == std::vector<OutgoingMessage>{{1, "a"}, {3, "b"}});
-  CHECK(ctx.mem.sent == std::set<std::string>{"a", "b"});
-  CHECK(ctx.mem.flags == std::set<std::string>{"y"});
+  CHECK(ctx.mem.sent.texts() == std::vector<std::string>{"a", "b"});
+  CHECK(ctx.mem.flags.texts() == std::vector<std::string>{"y"});
   CHECK(parseActions(Json::object(), JsonPointer()).empty());
 }
 

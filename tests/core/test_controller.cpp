@@ -35,9 +35,9 @@ TEST_CASE("a behaviour can be the root", "[controller]") {
   const Decision d = c.step(testing::PerceptBuilder().build());
   CHECK(d.command == WheelCommand{0.2, 0.4});
   CHECK(d.activation == 1.0);
-  CHECK(d.winner == "m");
+  CHECK(c.nodeName(d.winner) == "m");
   REQUIRE(d.contributions.size() == 1);
-  CHECK(d.contributions[0] == Contribution{"m", 1.0, 1.0});
+  CHECK(d.contributions[0] == Contribution{c.node("m"), 1.0, 1.0});
 }
 
 TEST_CASE("an inactive root stops the robot", "[controller]") {
@@ -47,7 +47,7 @@ TEST_CASE("an inactive root stops the robot", "[controller]") {
   const Decision d = c.step(testing::PerceptBuilder().build());
   CHECK(d.command == WheelCommand{0, 0});
   CHECK(d.activation == 0.0);
-  CHECK(d.winner.empty());
+  CHECK(d.winner == kNoNode);
 }
 
 TEST_CASE("the root entry's threshold applies", "[controller]") {
@@ -78,7 +78,7 @@ TEST_CASE("inline nodes are named by their JSON pointer", "[controller]") {
   const auto names = c.nodeNames();
   // Named nodes first, then inline ones as they are built: parents before their inputs.
   CHECK(names == std::vector<std::string>{"a", "/arbiter", "/arbiter/layers/0"});
-  CHECK(c.step(testing::PerceptBuilder().build()).winner == "/arbiter/layers/0");
+  CHECK(c.nodeName(c.step(testing::PerceptBuilder().build()).winner) == "/arbiter/layers/0");
 }
 
 TEST_CASE("commands are clamped and activations sanitised", "[controller]") {
@@ -133,7 +133,7 @@ TEST_CASE("a missing sensor group is a clear runtime error", "[controller]") {
   // The controller stays usable after the error.
   const Percept lit =
       testing::PerceptBuilder().ring("light", {0.3, -0.3}).values("light", {0.5, 0}).build();
-  CHECK(c.step(lit).winner == "f");
+  CHECK(c.nodeName(c.step(lit).winner) == "f");
 }
 
 TEST_CASE("vehicle documents and bare controllers both load", "[controller]") {
@@ -170,8 +170,8 @@ TEST_CASE("reset returns to the initial state and clears memory", "[controller]"
   Decision d = c.step(testing::PerceptBuilder().time(0).build());
   CHECK(c.state() == "a");
   CHECK(d.outbox == std::vector<OutgoingMessage>{{1, "hello"}});
-  CHECK(c.memory().flags.count("f") == 1);
-  CHECK(c.memory().sent.count("hello") == 1);
+  CHECK(c.memory().flags.contains("f"));
+  CHECK(c.memory().sent.contains("hello"));
   d = c.step(testing::PerceptBuilder().time(0.032).build());
   CHECK(c.state() == "b");
   c.reset();

@@ -42,7 +42,7 @@ TEST_CASE("users register their own types the way built-ins are", "[registry]") 
                                 registry);
   const Decision d = c.step(testing::PerceptBuilder().build());
   CHECK(d.command == WheelCommand{-0.25, 0.25});
-  CHECK(d.winner == "s");
+  CHECK(c.nodeName(d.winner) == "s");
 }
 
 TEST_CASE("registration rejects duplicates, missing factories and reserved keys", "[registry]") {

@@ -238,27 +238,31 @@ void Replay::addFrame(const sim::World& world, const std::vector<sim::Event>& ev
   beginFrame(world.tick());
   for (std::size_t r = 0; r < robots_.size(); ++r) {
     const sim::RobotState& robot = world.robot(static_cast<int>(r));
-    addRobot(robot.pose, robot.command, robot.controller.state(), robot.decision.winner);
+    const Controller& controller = robot.controller;
+    addRobot(robot.pose, robot.command, controller.state(),
+             controller.nodeName(robot.decision.winner));
     for (const Contribution& c : robot.decision.contributions) {
-      addShare(r, c.behavior, c.activation, c.weight);
+      addShare(r, controller.nodeName(c.behavior), c.activation, c.weight);
     }
     for (const auto& [name, group] : robot.percept.groups) {
       addReadings(r, name, group.value.data(), group.raw.data(), group.size());
     }
-    for (const std::string& f : robot.controller.memory().flags) addFlag(f);
+    for (const std::string& f : controller.memory().flags.texts()) addFlag(f);
     for (const Message& m : robot.percept.inbox) {
-      addMessage(m.sender, m.channel, m.payload, m.distance_m);
+      addMessage(m.sender, m.channel, m.payload.text(), m.distance_m);
     }
     endRobot();
   }
   for (const sim::Event& e : events) {
     switch (e.kind) {
-      case sim::Event::Kind::StateChange:
-        addEvent(e.tick, e.robot, 0, states_.at(e.to, 65535, "states"),
-                 states_.at(e.from, 65535, "states"));
+      case sim::Event::Kind::StateChange: {
+        const Controller& c = world.robot(e.robot).controller;
+        addEvent(e.tick, e.robot, 0, states_.at(c.stateName(e.machine, e.to), 65535, "states"),
+                 states_.at(c.stateName(e.machine, e.from), 65535, "states"));
         break;
+      }
       case sim::Event::Kind::Sent:
-        addEvent(e.tick, e.robot, 1, payloads_.at(e.payload, 65535, "payloads"), e.channel);
+        addEvent(e.tick, e.robot, 1, payloads_.at(e.payload.text(), 65535, "payloads"), e.channel);
         break;
       case sim::Event::Kind::Collision:
         addEvent(e.tick, e.robot, 2, e.other, 0);  // (other: robot, -1 wall, -2 - k box k)

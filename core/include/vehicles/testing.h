@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicles/core/controller.h"
 #include "vehicles/core/registry.h"
 #include "vehicles/core/types.h"
 
@@ -57,7 +58,7 @@ class PerceptBuilder {
 
   PerceptBuilder& receive(const std::string& payload, int sender = 1, double distance_m = 0.1,
                           int channel = 1) {
-    percept_.inbox.push_back({channel, payload, sender, distance_m});
+    percept_.inbox.push_back({channel, Symbol(payload), sender, distance_m});
     return *this;
   }
   PerceptBuilder& time(double time_s) {
@@ -87,6 +88,42 @@ class PerceptBuilder {
   }
   Percept percept_;
 };
+
+// A decision with its indices turned back into names, for readable assertions:
+//   const auto d = named(controller, controller.step(percept));
+//   CHECK(d.winner == "fear");
+struct NamedDecision {
+  struct Contribution {
+    std::string behavior;
+    double activation = 0.0;
+    double weight = 0.0;
+    friend bool operator==(const Contribution&, const Contribution&) = default;
+  };
+  struct StateChange {
+    std::string machine, from, to;
+    double time_s = 0.0;
+    friend bool operator==(const StateChange&, const StateChange&) = default;
+  };
+  WheelCommand command;
+  double activation = 0.0;
+  std::vector<Contribution> contributions;
+  std::string winner;  // "" when none
+  std::vector<OutgoingMessage> outbox;
+  std::vector<StateChange> state_changes;
+};
+
+inline NamedDecision named(const Controller& controller, const Decision& d) {
+  NamedDecision out{d.command, d.activation, {}, controller.nodeName(d.winner), d.outbox, {}};
+  for (const auto& c : d.contributions) {
+    out.contributions.push_back({controller.nodeName(c.behavior), c.activation, c.weight});
+  }
+  for (const auto& s : d.state_changes) {
+    out.state_changes.push_back({controller.nodeName(s.machine),
+                                 controller.stateName(s.machine, s.from),
+                                 controller.stateName(s.machine, s.to), s.time_s});
+  }
+  return out;
+}
 
 // Calls of every mock node by name.
 using CallLog = std::map<std::string, int>;

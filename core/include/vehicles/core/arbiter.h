@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstddef>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -12,13 +11,18 @@
 
 namespace vehicles {
 
+// Index of a node (behaviour or arbiter) inside its controller: names are bound to these when
+// the controller is built, and Controller::nodeName gives a name back for writing.
+using NodeId = std::size_t;
+inline constexpr NodeId kNoNode = static_cast<NodeId>(-1);
+
 // One behaviour's part in an arbitration result. weight is its share of the final command in
 // [0, 1] (shares of a result sum to 1 when anything is active); an active behaviour with weight
 // 0 was suppressed.
 struct Contribution {
-  std::string behavior;
-  double activation = 0.0;  // the behaviour's own activation this tick, [0, 1]
-  double weight = 0.0;      // share of the command, [0, 1]
+  NodeId behavior = kNoNode;  // the behaviour's node
+  double activation = 0.0;    // the behaviour's own activation this tick, [0, 1]
+  double weight = 0.0;        // share of the command, [0, 1]
 
   friend bool operator==(const Contribution&, const Contribution&) = default;
 };
@@ -27,52 +31,47 @@ struct Arbitration {
   Proposal proposal;
   std::vector<Contribution> contributions;  // in first-evaluated order, one per behaviour
 
-  // The behaviour with the largest share ("" when nothing was active); ties go to the first.
-  std::string winner() const;
+  // The behaviour with the largest share (kNoNode when nothing was active); ties go to the
+  // first.
+  NodeId winner() const;
 
-  // Building a result in place, as arbiters do each tick. These keep the storage of earlier
-  // ticks (the vector's capacity, the strings of long names), so that a warm controller does
-  // not allocate.
+  // Building a result in place, as arbiters do each tick (the vector keeps its capacity, so a
+  // warm controller does not allocate).
 
   // Back to no proposal and no contributions.
   void clear();
-  // Appends one behaviour's contribution (the caller keeps names unique).
-  void add(const std::string& behavior, double activation, double weight);
+  // Appends one behaviour's contribution (the caller keeps behaviours unique).
+  void add(NodeId behavior, double activation, double weight);
   // Adds child's contributions, scaled by share, merging entries of the same behaviour (as
   // accumulate does).
   void add(const Arbitration& child, double share);
   // Becomes a copy of other (proposal and contributions).
   void assign(const Arbitration& other);
-
- private:
-  std::vector<std::string> spare_names_;  // names of cleared contributions, for reuse by add
 };
 
 // Adds child's contributions, scaled by share, into out (merging entries of the same behaviour).
 void accumulate(std::vector<Contribution>& out, const Arbitration& child, double share);
-
-// Index of a node (behaviour or arbiter) inside its controller.
-using NodeId = std::size_t;
 
 // An arbiter's input: a node plus the per-input settings every arbiter honours.
 struct Input {
   NodeId node = 0;
   double weight = 1.0;     // relative weight (weighted, winner-take-all, voting)
   double threshold = 0.0;  // the input counts as active only when activation > threshold
-  std::string name;        // the node's name, for traces and messages
+  std::string name;        // the node's name, for messages while building
 };
 
 // Controller-wide memory that conditions and actions read and write.
 struct Memory {
-  std::set<std::string> flags;  // flags set by `set` actions and not cleared since
-  std::set<std::string> sent;   // payloads this robot has sent (any channel)
+  SymbolSet flags;  // flags set by `set` actions and not cleared since
+  SymbolSet sent;   // payloads this robot has sent (any channel)
 };
 
-// A state machine changed state.
+// A state machine changed state. The states are indices into the machine's
+// Arbiter::stateNames() (Controller::stateName gives the names).
 struct StateChange {
-  std::string machine;  // node name of the state machine
-  std::string from;
-  std::string to;
+  NodeId machine = kNoNode;  // the state machine's node (set by the controller)
+  std::size_t from = 0;
+  std::size_t to = 0;
   double time_s = 0.0;
 
   friend bool operator==(const StateChange&, const StateChange&) = default;
@@ -86,10 +85,8 @@ class TickContext {
   // The node's result for this tick; each node is evaluated at most once per tick.
   virtual const Arbitration& evaluate(NodeId node) = 0;
   virtual void send(OutgoingMessage message) = 0;
-  // Sends a copy of message. The default calls send(message); hosts override it to copy into
-  // storage they reuse, so that sending a configured message does not allocate.
-  virtual void sendCopy(const OutgoingMessage& message) { send(message); }
   virtual Memory& memory() = 0;
+  // The evaluating state machine changed state (the controller sets change.machine).
   virtual void stateChanged(StateChange change) = 0;
 };
 
@@ -105,6 +102,8 @@ class Arbiter {
   virtual void reset() {}
   // The current state for state machines, "" for stateless arbiters.
   virtual std::string state() const { return {}; }
+  // The names of the states StateChange indices refer to (state machines; none for others).
+  virtual std::vector<std::string> stateNames() const { return {}; }
   // Sensor groups the arbiter itself reads (in conditions), not those of its inputs.
   virtual std::vector<std::string> sensorGroups() const { return {}; }
   // The most messages the arbiter itself may send in one tick (its actions; for the world's

@@ -40,8 +40,8 @@ std::unique_ptr<Condition> parseCondition(const nlohmann::json& value,
 // Actions that run on a transition or while a condition holds, in this order: send, set, clear.
 struct Actions {
   std::vector<OutgoingMessage> send;
-  std::vector<std::string> set;
-  std::vector<std::string> clear;
+  std::vector<Symbol> set;
+  std::vector<Symbol> clear;
 
   bool empty() const { return send.empty() && set.empty() && clear.empty(); }
   void run(TickContext& context) const;

@@ -15,7 +15,7 @@ struct Decision {
   WheelCommand command;     // clamped to [-1, 1]
   double activation = 0.0;  // the root's activation; 0: nothing active, the robot stops
   std::vector<Contribution> contributions;  // arbitration trace: every evaluated behaviour
-  std::string winner;                       // behaviour with the largest share, "" if none
+  NodeId winner = kNoNode;                  // behaviour with the largest share, kNoNode if none
   std::vector<OutgoingMessage> outbox;      // messages to send this tick
   std::vector<StateChange> state_changes;   // state-machine transitions this tick
 };
@@ -51,8 +51,16 @@ class Controller {
   std::vector<std::string> sensorGroups() const;
   // The most messages the controller may send in one tick (summed over its arbiters).
   std::size_t messagesPerTick() const;
-  // Names of all nodes: named ones first (sorted), then inline ones (named by JSON pointer) in
-  // the order they were built, each arbiter before its inline inputs.
+  // The names behind a decision's indices, for writing: a node's name ("" for kNoNode), and a
+  // state machine's state ("" for no such machine or state).
+  const std::string& nodeName(NodeId node) const;
+  const std::string& stateName(NodeId machine, std::size_t state) const;
+  // A node's state names, indexed as in StateChange (empty for all but state machines).
+  const std::vector<std::string>& stateNames(NodeId machine) const;
+  // The node of a name (as nodeNames() lists it), kNoNode when there is none.
+  NodeId node(std::string_view name) const;
+  // Names of all nodes (indexed by NodeId): named ones first (sorted), then inline ones (named by
+  // JSON pointer) in the order they were built, each arbiter before its inline inputs.
   std::vector<std::string> nodeNames() const;
   const Memory& memory() const;
 

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "vehicles/core/symbol.h"
+
 namespace vehicles {
 
 // Wheel speeds as fractions of the robot's maximum wheel speed, each in [-1, 1].
@@ -38,10 +40,11 @@ struct Proposal {
   friend bool operator==(const Proposal&, const Proposal&) = default;
 };
 
-// A radio message as received: channel, payload, who sent it and from how far.
+// A radio message as received: channel, payload, who sent it and from how far. The payload is a
+// name bound once (a Symbol), so that messages are copied and compared as numbers.
 struct Message {
   int channel = 1;
-  std::string payload;
+  Symbol payload;
   int sender = -1;          // robot id of the emitter
   double distance_m = 0.0;  // emitter-receiver distance at delivery (start of the next tick), m
 
@@ -51,7 +54,7 @@ struct Message {
 // A message a controller wants to send this tick (the radio model adds sender and distance).
 struct OutgoingMessage {
   int channel = 1;
-  std::string payload;
+  Symbol payload;
 
   friend bool operator==(const OutgoingMessage&, const OutgoingMessage&) = default;
 };

@@ -54,7 +54,8 @@ class TraceWriter : public Observer {
   std::vector<Event> pending_;  // events since the last line
 };
 
-// The JSON form of an event (as the event log writes it).
-Json eventToJson(const Event& event);
+// The JSON form of an event (as the event log writes it), with the names of its indices looked
+// up in world (the event's robot's controller).
+Json eventToJson(const World& world, const Event& event);
 
 }  // namespace vehicles::sim

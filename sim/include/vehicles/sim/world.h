@@ -94,20 +94,23 @@ struct WorldDef {
   double tolerance_m = 1e-6;  // largest overlap left after collision resolution
 };
 
-// Something that happened in a tick, for the event log.
+// Something that happened in a tick, for the event log: a typed record of indices and numbers.
+// Names are looked up only when an event is written (eventToJson): a state change names its
+// machine and states by index in the robot's controller (Controller::nodeName, stateName), a
+// message its payload by Symbol.
 struct Event {
-  enum class Kind { StateChange, Sent, Received, Collision };
+  enum class Kind : std::uint8_t { StateChange, Sent, Received, Collision };
   Kind kind = Kind::Sent;
+  int robot = 0;
+  int other = -1;   // Sent, StateChange: -1; Received: the sender; Collision: robot id, or -1
+                    // wall, -2 - box index for boxes
+  int channel = 0;  // Sent / Received
   std::uint64_t tick = 0;
   double time_s = 0.0;
-  int robot = 0;
-  int other = -1;           // Sent: -1; Received: the sender; Collision: robot id, or -1 wall,
-                            // -2 - box index for boxes
-  std::string machine;      // StateChange
-  std::string from, to;     // StateChange
-  int channel = 0;          // Sent / Received
-  std::string payload;      // Sent / Received
-  double distance_m = 0.0;  // Received
+  NodeId machine = kNoNode;      // StateChange: the state machine's node
+  std::size_t from = 0, to = 0;  // StateChange: indices of its states
+  Symbol payload;                // Sent / Received
+  double distance_m = 0.0;       // Received
 };
 
 // Where steps' time goes, summed over the steps taken by step() since profiling was turned on

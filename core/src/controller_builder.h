@@ -1,0 +1,146 @@
+// Building a controller's nodes from JSON (private to core): names declared first so that
+// references may point forwards, inline nodes built where they appear, cycles refused.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vehicles/core/controller.h"
+#include "vehicles/core/errors.h"
+
+namespace vehicles::detail {
+
+struct Node {
+  std::string name;
+  JsonPointer where;
+  std::unique_ptr<Behavior> behavior;
+  std::unique_ptr<Arbiter> arbiter;
+  std::vector<std::string> states;  // a state machine's state names (StateChange indices)
+};
+
+// A reference from one node (or the root entry) to another, kept to find cycles.
+struct Edge {
+  NodeId from;
+  NodeId to;
+  JsonPointer where;
+};
+
+class Builder : public BuildContext {
+ public:
+  Builder(const Registry& registry, std::vector<Node>& nodes)
+      : registry_(registry), nodes_(nodes) {}
+
+  void declare(const std::string& name, NodeId id) { names_[name] = id; }
+
+  // Builds a node object into slot id (which must exist).
+  void build(NodeId id, const Json& object, const JsonPointer& where) {
+    const Params params = registry_.validate(object, where, nodes_[id].name);
+    building_.push_back(id);
+    if (params.type().kind == NodeKind::Behavior) {
+      auto behavior = params.type().make_behavior(params);
+      nodes_[id].behavior = std::move(behavior);
+    } else {
+      auto arbiter = params.type().make_arbiter(params, *this);
+      nodes_[id].states = arbiter->stateNames();
+      nodes_[id].arbiter = std::move(arbiter);
+    }
+    building_.pop_back();
+  }
+
+  Input input(const Json& entry, const JsonPointer& where) override {
+    Input in;
+    if (entry.is_object() && entry.contains("use")) {
+      rejectUnknownKeys(entry, where, {"use", "weight", "threshold", "doc"}, "an input");
+      if (entry.contains("weight")) {
+        in.weight =
+            readNumber(entry["weight"], where / "weight", 0.0, std::numeric_limits<double>::max());
+      }
+      if (entry.contains("threshold")) {
+        in.threshold = readNumber(entry["threshold"], where / "threshold", 0.0, 1.0);
+        if (in.threshold >= 1.0) {
+          throw ConfigError("", (where / "threshold").to_string(),
+                            "a threshold in [0, 1) (an input is active when its activation "
+                            "exceeds it)",
+                            describe(entry["threshold"]));
+        }
+      }
+      in.node = reference(entry["use"], where / "use");
+    } else {
+      in.node = reference(entry, where);
+    }
+    in.name = nodes_[in.node].name;
+    return in;
+  }
+
+  // Node id of a reference: a name or an inline node object.
+  NodeId reference(const Json& entry, const JsonPointer& where) {
+    NodeId target;
+    if (entry.is_string()) {
+      const std::string name = entry.get<std::string>();
+      auto it = names_.find(name);
+      if (it == names_.end()) {
+        std::vector<std::string> known;
+        for (const auto& [n, unused] : names_) known.push_back(n);
+        const std::string close = closestMatch(name, known);
+        throw ConfigError(
+            "", where.to_string(),
+            "the name of a behaviour defined under \"behaviors\" (" +
+                (known.empty() ? std::string("none is defined") : "one of: " + joinNames(known)) +
+                ")",
+            "the undefined name \"" + name + "\"" +
+                (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+      }
+      target = it->second;
+    } else if (entry.is_object()) {
+      target = nodes_.size();
+      nodes_.push_back(Node{where.to_string(), where, nullptr, nullptr, {}});
+      build(target, entry, where);
+    } else {
+      throw ConfigError("", where.to_string(),
+                        "a behaviour name, an inline behaviour or arbiter object, or "
+                        "{\"use\": ..., \"weight\": ..., \"threshold\": ...}",
+                        describe(entry));
+    }
+    edges_.push_back({building_.empty() ? kNoNode : building_.back(), target, where});
+    return target;
+  }
+
+  // Throws ConfigError at the reference that closes the first cycle found.
+  void rejectCycles() const {
+    std::vector<int> mark(nodes_.size(), 0);  // 0 new, 1 on the current path, 2 done
+    std::vector<NodeId> path;
+    for (NodeId start = 0; start < nodes_.size(); ++start) visit(start, mark, path);
+  }
+
+ private:
+  void visit(NodeId id, std::vector<int>& mark, std::vector<NodeId>& path) const {
+    if (mark[id] == 2) return;
+    mark[id] = 1;
+    path.push_back(id);
+    for (const auto& e : edges_) {
+      if (e.from != id) continue;
+      if (mark[e.to] == 1) {
+        std::string cycle;
+        auto first = std::find(path.begin(), path.end(), e.to);
+        for (auto it = first; it != path.end(); ++it) cycle += nodes_[*it].name + " -> ";
+        cycle += nodes_[e.to].name;
+        throw ConfigError("", e.where.to_string(),
+                          "an input that does not lead back to \"" + nodes_[e.to].name + "\"",
+                          "a cycle: " + cycle);
+      }
+      visit(e.to, mark, path);
+    }
+    path.pop_back();
+    mark[id] = 2;
+  }
+
+  const Registry& registry_;
+  std::vector<Node>& nodes_;
+  std::map<std::string, NodeId> names_;
+  std::vector<Edge> edges_;
+  std::vector<NodeId> building_;
+};
+
+}  // namespace vehicles::detail
