@@ -385,7 +385,7 @@ int decide(const Registry& registry, const std::string& file, const std::string&
     const std::vector<Percept> percepts = perceptsFromScript(loadJsonFile(script), script);
     // Fail before the first tick when the script lacks a group the controller reads.
     for (const auto& group : controller.sensorGroups()) {
-      if (percepts.empty() || percepts.front().hasGroup(group)) continue;
+      if (percepts.empty() || percepts.front().hasGroup(Symbol(group))) continue;
       throw ConfigError(script, "/groups",
                         "the sensor group \"" + group + "\" that " + file + " reads",
                         "no such group");

@@ -11,17 +11,18 @@ namespace {
 // Backs away from anything close in front: a reflex for the top of a subsumption stack.
 class BackOff : public vehicles::Behavior {
  public:
-  BackOff(std::string sensor, double level) : sensor_(std::move(sensor)), level_(level) {}
+  // The group's name is bound once, here, to a Symbol: looking it up each tick compares numbers.
+  BackOff(const std::string& sensor, double level) : sensor_(sensor), level_(level) {}
   vehicles::Proposal step(const vehicles::Percept& percept) override {
     double nearest = 0.0;
     for (double v : percept.group(sensor_).value) nearest = std::max(nearest, v);
     if (nearest <= level_) return {};  // nothing to say
     return {{-0.5, -0.5}, 1.0};
   }
-  std::vector<std::string> sensorGroups() const override { return {sensor_}; }
+  std::vector<std::string> sensorGroups() const override { return {sensor_.text()}; }
 
  private:
-  std::string sensor_;
+  vehicles::Symbol sensor_;
   double level_;
 };
 

@@ -52,10 +52,10 @@ std::vector<std::vector<double>> poseWeights(const SensorGroup& group, bool cros
   return w;
 }
 
-Wiring::Wiring(WiringDef def) : def_(std::move(def)) {}
+Wiring::Wiring(WiringDef def) : def_(std::move(def)), group_(def_.sensor) {}
 
 Proposal Wiring::step(const Percept& percept) {
-  const SensorGroup& g = percept.group(def_.sensor);
+  const SensorGroup& g = percept.group(group_);
   const std::size_t n = g.size();
   const double* w0;  // the weights' rows: left motor, right motor
   const double* w1;
@@ -99,7 +99,7 @@ Proposal Wiring::step(const Percept& percept) {
 }
 
 Proposal AvoidObstacles::step(const Percept& percept) {
-  const SensorGroup& g = percept.group(def_.sensor);
+  const SensorGroup& g = percept.group(group_);
   double left = 0, right = 0, front = 0;
   for (std::size_t j = 0; j < g.size(); ++j) {
     const double yaw = j < g.yaw_rad.size() ? g.yaw_rad[j] : 0.0;

@@ -60,8 +60,8 @@ class InStateFor : public Condition {
 class SensorThreshold : public Condition {
  public:
   enum class Stat { Max, Mean, Left, Right };
-  SensorThreshold(std::string group, Stat stat, bool above, double level)
-      : group_(std::move(group)), stat_(stat), above_(above), level_(level) {}
+  SensorThreshold(const std::string& group, Stat stat, bool above, double level)
+      : group_(group), stat_(stat), above_(above), level_(level) {}
 
   bool holds(const ConditionContext& c) const override {
     const SensorGroup& g = c.percept.group(group_);
@@ -76,10 +76,10 @@ class SensorThreshold : public Condition {
     if (stat_ == Stat::Mean && count) v /= static_cast<double>(count);
     return above_ ? v > level_ : v < level_;
   }
-  void collectGroups(std::vector<std::string>& out) const override { out.push_back(group_); }
+  void collectGroups(std::vector<std::string>& out) const override { out.push_back(group_.text()); }
 
  private:
-  std::string group_;
+  Symbol group_;
   Stat stat_;
   bool above_;
   double level_;

@@ -84,7 +84,7 @@ std::vector<Percept> perceptsFromScript(const Json& script, const std::string& f
                   : PerSensor(n, 0.0);
       g.value.assign(n, 0.0);
       g.raw.assign(n, 0.0);
-      base.groups[item.key()] = std::move(g);
+      base.groups[Symbol(item.key())] = std::move(g);
     }
     if (!script.contains("ticks") || !script["ticks"].is_array()) {
       throw ConfigError("", "/ticks", "an array of ticks",
@@ -113,7 +113,7 @@ std::vector<Percept> perceptsFromScript(const Json& script, const std::string& f
         } else if (key == "raw") {
           requireObject(item.value(), at / key, "an object of raw values per group");
           for (const auto& raw : item.value().items()) {
-            auto g = base.groups.find(raw.key());
+            auto g = base.groups.find(Symbol(raw.key()));
             if (g == base.groups.end()) {
               throw ConfigError("", (at / key / raw.key()).to_string(),
                                 "a group declared under \"groups\"", "\"" + raw.key() + "\"");
@@ -123,10 +123,10 @@ std::vector<Percept> perceptsFromScript(const Json& script, const std::string& f
                            -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
           }
         } else {
-          auto g = base.groups.find(key);
+          auto g = base.groups.find(Symbol(key));
           if (g == base.groups.end()) {
             std::vector<std::string> allowed = {"repeat", "inbox", "raw"};
-            for (const auto& [name, unused] : base.groups) allowed.push_back(name);
+            for (const auto& [name, unused] : base.groups) allowed.push_back(name.text());
             rejectUnknownKeys(Json{{key, nullptr}}, at, allowed, "a tick");
           }
           g->second.value = readValues(item.value(), at / key, g->second.size(), 0.0, 1.0);

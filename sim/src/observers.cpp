@@ -60,8 +60,8 @@ Json traceRobot(const World& world, int id) {
   }
   Json sensors = Json::object();
   for (const auto& [name, group] : r.percept.groups) {
-    sensors[name] = {{"value", std::vector<double>(group.value.begin(), group.value.end())},
-                     {"raw", std::vector<double>(group.raw.begin(), group.raw.end())}};
+    sensors[name.text()] = {{"value", std::vector<double>(group.value.begin(), group.value.end())},
+                            {"raw", std::vector<double>(group.raw.begin(), group.raw.end())}};
   }
   Json inbox = Json::array();
   for (const Message& m : r.percept.inbox) {

@@ -163,7 +163,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
       out.y_m[k] = g.sensors[k].y_m;
       out.yaw_rad[k] = g.sensors[k].yaw_rad;
     }
-    r.percept.groups.emplace(g.name, std::move(out));  // (a move keeps the store)
+    r.percept.groups.emplace(Symbol(g.name), std::move(out));  // (a move keeps the store)
   }
   s.robots.push_back(std::move(r));
   if (model->lamp) s.lamp_robot.push_back(static_cast<std::uint32_t>(s.robots.size() - 1));
@@ -197,7 +197,7 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
   }
   s.robot_constants.push_back(&consts);
   for (const auto& g : model->groups) {
-    SensorGroup& out = s.robots.back().percept.groups.find(g.name)->second;
+    SensorGroup& out = s.robots.back().percept.groups.find(Symbol(g.name))->second;
     s.group_slots.push_back({&out, out.raw.data(), out.value.data(), out.size()});
   }
   s.group_begin.push_back(s.group_slots.size());

@@ -210,25 +210,25 @@ TEST_CASE("prefetch hints change no decision and step nothing", "[controller]") 
 
 TEST_CASE("Percept::group finds a group by name among few or many, and names what is there",
           "[controller]") {
-  // A scan for up to 8 groups, the map's search beyond: both must find exactly the name asked
-  // for (names of equal length, prefixes) and throw for a missing one.
+  // Among few groups and many, exactly the name asked for is found (names of equal length,
+  // prefixes), and a missing one throws.
   auto name = [](int k) { return std::string("g").append(std::to_string(k)); };
   for (const int count : {3, 8, 9, 20}) {
     Percept p;
     for (int k = 0; k < count; ++k) {
       SensorGroup g;
       g.value.assign(static_cast<std::size_t>(k + 1), 0.5);
-      p.groups[name(k)] = g;
+      p.groups[Symbol(name(k))] = g;
     }
     SensorGroup prefix;
     prefix.value.assign(100, 0.0);
     p.groups["g"] = prefix;  // a prefix of every other name
     for (int k = 0; k < count; ++k) {
-      CHECK(p.group(name(k)).size() == static_cast<std::size_t>(k + 1));
+      CHECK(p.group(Symbol(name(k))).size() == static_cast<std::size_t>(k + 1));
     }
     CHECK(p.group("g").size() == 100);
     const std::string missing = std::string("no sensor group \"").append(name(count)).append("\"");
-    CHECK_THROWS_WITH(p.group(name(count)), Contains(missing) && Contains("g0, g1"));
+    CHECK_THROWS_WITH(p.group(Symbol(name(count))), Contains(missing) && Contains("g0, g1"));
     CHECK_THROWS_AS(p.group("h0"), PerceptError);
   }
 }

@@ -61,7 +61,7 @@ struct Rig {
   }
   const SensorGroup& sense(const std::string& group, int robot = 0) {
     world.sense();
-    return world.robot(robot).percept.group(group);
+    return world.robot(robot).percept.group(Symbol(group));
   }
 };
 
@@ -746,7 +746,7 @@ TEST_CASE("every robot's readings are where its percept reads them, after refuse
     }
   }
   for (const SensorGroupModel& g : model->groups) {
-    const SensorGroup& got = refusing.robot(99).percept.group(g.name);
+    const SensorGroup& got = refusing.robot(99).percept.group(Symbol(g.name));
     for (std::size_t n = 0; n < g.sensors.size(); ++n) {
       CHECK(got.x_m[n] == g.sensors[n].x_m);
       CHECK(got.y_m[n] == g.sensors[n].y_m);

@@ -245,7 +245,7 @@ void Replay::addFrame(const sim::World& world, const std::vector<sim::Event>& ev
       addShare(r, controller.nodeName(c.behavior), c.activation, c.weight);
     }
     for (const auto& [name, group] : robot.percept.groups) {
-      addReadings(r, name, group.value.data(), group.raw.data(), group.size());
+      addReadings(r, name.text(), group.value.data(), group.raw.data(), group.size());
     }
     for (const std::string& f : controller.memory().flags.texts()) addFlag(f);
     for (const Message& m : robot.percept.inbox) {

@@ -34,7 +34,7 @@ class PerceptBuilder {
     }
     g.value.assign(yaw_rad.size(), 0.0);
     g.raw.assign(yaw_rad.size(), 0.0);
-    percept_.groups[group] = std::move(g);
+    percept_.groups[Symbol(group)] = std::move(g);
     return *this;
   }
 
@@ -82,7 +82,7 @@ class PerceptBuilder {
 
  private:
   SensorGroup& require(const std::string& group) {
-    auto it = percept_.groups.find(group);
+    auto it = percept_.groups.find(Symbol(group));
     if (it == percept_.groups.end()) throw std::logic_error("declare group " + group + " first");
     return it->second;
   }

@@ -50,6 +50,7 @@ class Wiring : public Behavior {
 
  private:
   WiringDef def_;
+  Symbol group_;  // def_.sensor, bound when built
   // Cache of poseWeights() for the poses last seen (a pure function of them), in one array that
   // a tick reads in a row: the n sensors' y_m, then row 0 and row 1 of the weights; empty
   // before the first tick.
@@ -80,13 +81,14 @@ struct AvoidObstaclesDef {
 // speed max(0, 1 - slowdown F); activation = F (0 when F <= threshold).
 class AvoidObstacles : public Behavior {
  public:
-  explicit AvoidObstacles(AvoidObstaclesDef def) : def_(std::move(def)) {}
+  explicit AvoidObstacles(AvoidObstaclesDef def) : def_(std::move(def)), group_(def_.sensor) {}
   Proposal step(const Percept& percept) override;
   void reset() override { turn_sign_ = 0; }
   std::vector<std::string> sensorGroups() const override { return {def_.sensor}; }
 
  private:
   AvoidObstaclesDef def_;
+  Symbol group_;       // def_.sensor, bound when built
   int turn_sign_ = 0;  // +1 right, -1 left while an obstacle is in view; 0 when clear
 };
 

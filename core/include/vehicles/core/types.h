@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <map>
 #include <memory_resource>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "vehicles/core/symbol.h"
@@ -80,9 +80,47 @@ struct SensorGroup {
   std::size_t size() const { return value.size(); }
 };
 
+// A percept's sensor groups by name: a few (name, group) pairs in the order they were added,
+// found by comparing Symbols (numbers), so that a behaviour, which binds its group's name to a
+// Symbol when it is built, finds its group without comparing text. Map-like: operator[] adds an
+// empty group, find returns end() when there is none.
+class SensorGroups {
+ public:
+  using value_type = std::pair<Symbol, SensorGroup>;
+  using iterator = std::vector<value_type>::iterator;
+  using const_iterator = std::vector<value_type>::const_iterator;
+
+  SensorGroup& operator[](Symbol name) {
+    if (auto it = find(name); it != end()) return it->second;
+    return items_.emplace_back(name, SensorGroup{}).second;
+  }
+  iterator find(Symbol name) {
+    return std::find_if(begin(), end(), [&](const value_type& v) { return v.first == name; });
+  }
+  const_iterator find(Symbol name) const {
+    return std::find_if(begin(), end(), [&](const value_type& v) { return v.first == name; });
+  }
+  // Adds the group unless one of that name is there (like std::map::emplace).
+  std::pair<iterator, bool> emplace(Symbol name, SensorGroup group) {
+    if (auto it = find(name); it != end()) return {it, false};
+    items_.emplace_back(name, std::move(group));
+    return {std::prev(end()), true};
+  }
+  bool contains(Symbol name) const { return find(name) != end(); }
+  std::size_t size() const { return items_.size(); }
+  bool empty() const { return items_.empty(); }
+  iterator begin() { return items_.begin(); }
+  iterator end() { return items_.end(); }
+  const_iterator begin() const { return items_.begin(); }
+  const_iterator end() const { return items_.end(); }
+
+ private:
+  std::vector<value_type> items_;
+};
+
 // Everything a controller may know in one tick.
 struct Percept {
-  std::map<std::string, SensorGroup, std::less<>> groups;
+  SensorGroups groups;
   std::vector<Message> inbox;  // messages delivered this tick
   double time_s = 0.0;         // simulated time, s
   std::uint64_t tick = 0;      // index of this control step, from 0
@@ -90,8 +128,8 @@ struct Percept {
   std::uint64_t seed = 0;  // run seed; behaviours key their random streams on it
 
   // The named group, or throws PerceptError naming the group and the ones present.
-  const SensorGroup& group(std::string_view name) const;
-  bool hasGroup(std::string_view name) const { return groups.find(name) != groups.end(); }
+  const SensorGroup& group(Symbol name) const;
+  bool hasGroup(Symbol name) const { return groups.contains(name); }
 };
 
 }  // namespace vehicles
