@@ -11,7 +11,8 @@ target_link_libraries(bench_controller PRIVATE vehicles::behaviors vehicles::arb
 target_compile_definitions(bench_controller PRIVATE VEHICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The simulator's throughput in robot-steps per second (see bench/run).
-add_executable(bench_sim bench_sim.cpp)
+# With the limit (limit.h), the hand-fused reference step it is timed against.
+add_executable(bench_sim bench_sim.cpp limit.cpp limit_setup.cpp limit_collisions.cpp)
 target_link_libraries(bench_sim PRIVATE vehicles::sim vehicles::builtins benchmark::benchmark vehicles_warnings)
 target_compile_definitions(bench_sim PRIVATE VEHICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

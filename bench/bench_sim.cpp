@@ -6,14 +6,19 @@
 // iteration times ticks 20 to 119 of a fresh world (see runFreshWorlds). Last, setting such a
 // world up (generation and building) for N = 1000 ... 100000, in robots per second; and the
 // cost per robot-step at 10,000 robots over that at 10, both timed side by side (scaling), and
-// two threads against one at 10,000 robots, timed side by side (threads).
+// two threads against one at 10,000 robots, timed side by side (threads); and the limit
+// (limit.h, a hand-fused step of the same work) at N = 10 and 10,000, alone (limit) and timed
+// side by side with the library's step (limitRatio).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <optional>
 
 #include "bench_world.h"
+#include "limit.h"
 #include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/sim/scenario.h"
@@ -198,6 +203,71 @@ void buildAll(benchmark::State& state) {
       static_cast<double>(state.iterations() * state.range(0)), benchmark::Counter::kIsRate);
 }
 
+// The limit's copy of a fresh benchmark world (the vehicle file read once).
+bench::LimitWorld makeLimit(const World& world) {
+  static const Json vehicle = Json::parse(
+      std::ifstream(std::string(VEHICLES_SOURCE_DIR) + "/configs/vehicles/fear_avoid.json"));
+  return bench::LimitWorld(world, vehicle);
+}
+
+// fullStep for the limit: per iteration a fresh world's limit, warmed up with the timer paused,
+// then kTimedSteps steps timed (ticks 20 to 119, as fullStep).
+void limit(benchmark::State& state) {
+  const int robots = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::optional<bench::LimitWorld> world;
+    world.emplace(makeLimit(makeWorld(robots, false)));
+    for (int k = 0; k < kWarmUpSteps; ++k) world->step();
+    state.ResumeTiming();
+    for (int k = 0; k < kTimedSteps; ++k) world->step();
+    state.PauseTiming();  // (the world's destruction is not timed)
+    world.reset();
+    state.ResumeTiming();
+  }
+  const auto robot_steps = state.iterations() * kTimedSteps * state.range(0);
+  state.SetItemsProcessed(robot_steps);
+  state.counters["robot_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(robot_steps), benchmark::Counter::kIsRate);
+}
+
+// The library's step over the limit's, per robot-step: one fresh world and its limit, both
+// warmed up, then stepped in alternating chunks of 10 ticks (ticks 20 to 119 of each), so that
+// the machine's drifting speed is the same for both. Both do the same work (they stay on the
+// same trajectories, tests/sim/test_limit.cpp); at 10 robots, as in scaling, each iteration
+// takes 5 worlds, so that a chunk is not too short to time.
+void limitRatio(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const int robots = static_cast<int>(state.range(0));
+  const int worlds = robots < 100 ? 5 : 1;
+  constexpr int kChunks = 10;
+  double library_ns = 0.0, limit_ns = 0.0;
+  for (auto _ : state) {
+    for (int w = 0; w < worlds; ++w) {
+      World world = makeWorld(robots, false);
+      bench::LimitWorld fused = makeLimit(world);
+      for (int k = 0; k < kWarmUpSteps; ++k) {
+        world.step();
+        fused.step();
+      }
+      for (int chunk = 0; chunk < kChunks; ++chunk) {
+        const auto t0 = Clock::now();
+        for (int k = 0; k < kTimedSteps / kChunks; ++k) world.step();
+        const auto t1 = Clock::now();
+        for (int k = 0; k < kTimedSteps / kChunks; ++k) fused.step();
+        const auto t2 = Clock::now();
+        library_ns += std::chrono::duration<double, std::nano>(t1 - t0).count();
+        limit_ns += std::chrono::duration<double, std::nano>(t2 - t1).count();
+      }
+      benchmark::DoNotOptimize(fused.poseHash());
+    }
+  }
+  const double steps = static_cast<double>(state.iterations()) * worlds * kTimedSteps * robots;
+  state.counters["ns_library"] = library_ns / steps;
+  state.counters["ns_limit"] = limit_ns / steps;
+  state.counters["ratio"] = library_ns / limit_ns;
+}
+
 }  // namespace
 
 BENCHMARK(fullStep)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
@@ -206,5 +276,7 @@ BENCHMARK(senseOnly)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::
 BENCHMARK(phases)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(scaling)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(threads)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(limit)->Arg(10)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(limitRatio)->Arg(10)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(buildAll)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -26,7 +26,10 @@ vehicles_test(test_arbiters
   LIBS vehicles::builtins)
 
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-vehicles_test(test_sim SOURCES ${sim_tests} LIBS vehicles::sim vehicles::builtins)
+# (with the benchmark's limit, bench/limit*.cpp, which test_limit.cpp checks against the library)
+set(limit_sources ${PROJECT_SOURCE_DIR}/bench/limit.cpp ${PROJECT_SOURCE_DIR}/bench/limit_setup.cpp
+                  ${PROJECT_SOURCE_DIR}/bench/limit_collisions.cpp)
+vehicles_test(test_sim SOURCES ${sim_tests} ${limit_sources} LIBS vehicles::sim vehicles::builtins)
 
 file(GLOB experiment_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
 vehicles_test(test_experiment SOURCES ${experiment_tests} LIBS vehicles::experiment vehicles::builtins)
