@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <iostream>
 #include <limits>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "vehicles/core/errors.h"
 #include "vehicles/sim/scenario.h"
 
 namespace vehicles::cli {
@@ -317,6 +319,41 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   plot->callback([this, v] {
     action_ = [v] { return vehicles::cli::plot(v->plot_options, std::cout, std::cerr); };
   });
+}
+
+std::string CommandLine::misspelling(int argc, const char* const* argv) const {
+  std::vector<std::string> commands;
+  for (const CLI::App* sub : app_.get_subcommands({})) commands.push_back(sub->get_name());
+  if (argc < 2) return "";
+  const std::string first = argv[1];
+  const CLI::App* command = nullptr;
+  for (const CLI::App* sub : app_.get_subcommands({})) {
+    if (sub->get_name() == first) command = sub;
+  }
+  if (!command) {
+    if (first.starts_with("-")) return "";
+    const std::string close = closestMatch(first, commands);
+    return "error: there is no command \"" + first + "\"" +
+           (close.empty() ? "" : " (did you mean \"" + close + "\"?)") + "; the commands are " +
+           joinNames(commands) + ". Run with --help for more information.";
+  }
+  // The first option the command does not know, with the closest one it does.
+  std::vector<std::string> options;
+  for (const CLI::Option* o : command->get_options()) {
+    for (const auto& name : o->get_lnames()) options.push_back("--" + name);
+  }
+  for (int i = 2; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word == "--") break;
+    if (!word.starts_with("--")) continue;
+    word = word.substr(0, word.find('='));
+    if (std::find(options.begin(), options.end(), word) != options.end()) continue;
+    const std::string close = closestMatch(word, options);
+    return "error: " + first + " has no option " + word +
+           (close.empty() ? "" : " (did you mean " + close + "?)") + "; see vehicles " + first +
+           " --help.";
+  }
+  return "";
 }
 
 }  // namespace vehicles::cli

@@ -27,6 +27,9 @@ class CommandLine {
   // After a successful parse, the chosen command: running it prints its output to std::cout
   // and std::cerr and returns the exit code. Empty before.
   const std::function<int()>& action() const { return action_; }
+  // After a failed parse of argv: a "did you mean" for a misspelt command or option, as a
+  // message to print instead of CLI11's; "" when there is none to give.
+  std::string misspelling(int argc, const char* const* argv) const;
 
  private:
   struct Values;  // the variables the options write into

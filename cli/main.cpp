@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <iostream>
 #include <string>
 
 #include "app.h"
@@ -18,8 +19,15 @@ int main(int argc, char** argv) {
   try {
     command.app().parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 prints the message (or the help); a usage error exits 2, as the subcommands do,
-    // rather than with CLI11's own codes (105 for a failed check, 106 for a failed conversion).
+    // A misspelt command or option gets its nearest match; otherwise CLI11 prints the message
+    // (or the help). A usage error exits 2, as the subcommands do, rather than with CLI11's own
+    // codes (105 for a failed check, 106 for a failed conversion).
+    if (e.get_exit_code() != 0) {
+      if (const std::string hint = command.misspelling(argc, argv); !hint.empty()) {
+        std::cerr << hint << "\n";
+        return 2;
+      }
+    }
     return command.app().exit(e) == 0 ? 0 : 2;
   }
   // (the app requires a subcommand, so a successful parse has chosen one)

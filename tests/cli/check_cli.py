@@ -212,6 +212,30 @@ def check_run_options(opts):
                "the saved world ran differently:\n%s\n%s" % (r.stdout, again.stdout))
 
 
+def check_misspelt(opts):
+    """A misspelt command or option is a usage error (exit 2) with the nearest match, and never
+    starts anything; a word near nothing gets the list of commands or the command's help."""
+    scenario = os.path.join(opts.source, "configs", "examples", "braitenberg_2b.json")
+    cases = [
+        (["comapre", "x.json"], 'there is no command "comapre" (did you mean "compare"?)'),
+        (["valdiate", scenario], 'did you mean "validate"?'),
+        (["frobnicate"], 'there is no command "frobnicate"; the commands are validate, list'),
+        (["run", scenario, "--duraton", "5"], "run has no option --duraton (did you mean "
+                                             "--duration?)"),
+        (["run", scenario, "--seed=3", "--thread=2"], "(did you mean --threads?)"),
+        (["sweep", scenario, "--shards", "1/2"], "(did you mean --shard?)"),
+        (["run", scenario, "--zzzzzz"], "run has no option --zzzzzz; see vehicles run --help"),
+    ]
+    for args, expected in cases:
+        r = run([opts.vehicles] + args, timeout=60)
+        expect(r.returncode == 2 and expected in r.stderr,
+               "%s: exit %d, %r" % (" ".join(args), r.returncode, r.stderr))
+        expect("steps" not in r.stdout, "%s ran: %s" % (" ".join(args), r.stdout))
+    # A real option's own errors keep their message.
+    r = run([opts.vehicles, "run", scenario, "--duration", "x"])
+    expect(r.returncode == 2 and '--duration: expected a number' in r.stderr, r.stderr)
+
+
 def check_outputs_distinct(opts):
     """An output that would replace an input (the scenario, its robot model or vehicle, the runs
     table) or another output is a usage error, and every file stays as it was (--trace on the
