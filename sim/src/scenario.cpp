@@ -357,7 +357,6 @@ Json scenarioSchema() {
          {"items", object({{"x_m", number},
                            {"y_m", number},
                            {"yaw_rad", number},
-                           {"world_seed", count},
                            {"robot", model},
                            {"vehicle", vehicle},
                            {"lamp", lampSchema()},

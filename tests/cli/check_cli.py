@@ -454,6 +454,23 @@ def check_schema_rejects_malformed(opts):
         # mismatch either way means the mark or the schema is wrong.
         expect(rejected == case["schema_rejects"],
                "%s: schema %s it" % (case["name"], "rejects" if rejected else "accepts"))
+    # Scenario mistakes the reader refuses must be refused by the schema too (it once took
+    # robots[].world_seed, which the reader rejects).
+    base = {"arena": {"width_m": 1, "height_m": 1}, "robot": "configs/robots/epuck.json",
+            "vehicle": "configs/vehicles/fear_avoid.json"}
+    bad = {"world_seed in a robot": {"robots": [{"x_m": 0.5, "y_m": 0.5, "world_seed": 3}]},
+           "a robot without y_m": {"robots": [{"x_m": 0.5}]},
+           "an unknown top-level key": {"robot_count": 3}}
+    with tempfile.TemporaryDirectory() as d:
+        for name, extra in bad.items():
+            doc = dict(base, **extra)
+            path = os.path.join(d, "scenario.json")
+            with open(path, "w") as f:
+                json.dump(dict(doc, robot=os.path.join(opts.source, doc["robot"]),
+                               vehicle=os.path.join(opts.source, doc["vehicle"])), f)
+            r = run([opts.vehicles, "validate", path])
+            expect(r.returncode == 1, "%s: the reader accepts it: %s" % (name, r.stdout))
+            expect(not v.is_valid(doc), "%s: the schema accepts it" % name)
 
 
 def check_schema_committed(opts):
