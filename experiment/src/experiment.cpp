@@ -655,8 +655,10 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
   const sim::Scenario scenario = sim::scenarioFromJson(runScenario(e, run), e.scenario_file);
   sim::World world = sim::buildWorld(scenario, registry);
   std::vector<std::unique_ptr<Metric>> observers;
+  std::vector<std::size_t> declared;  // measures per metric: its columns of runs.csv
   for (std::size_t i = 0; i < e.metrics.size(); ++i) {
     const Params p = metrics.validate(e.metrics[i], JsonPointer("/metrics") / i);
+    declared.push_back(e.metric_types[i]->measuresFor(p).size());
     observers.push_back(e.metric_types[i]->make(p));
     observers.back()->begin(world);
     world.addObserver(observers.back().get());
@@ -675,6 +677,14 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
   result.details = Json::object();
   for (std::size_t i = 0; i < observers.size(); ++i) {
     MeasureValues v = observers[i]->finish(world);
+    // A metric returning more or fewer values than it declares would shift every later column.
+    if (v.scalars.size() != declared[i]) {
+      throw std::logic_error("metric \"" + e.metric_types[i]->info.name + "\" (/metrics/" +
+                             std::to_string(i) + ") returned " + std::to_string(v.scalars.size()) +
+                             " values for its " + std::to_string(declared[i]) +
+                             " declared measures in run " + std::to_string(run.id) +
+                             ": the metric is wrong, not the experiment");
+    }
     for (Json& s : v.scalars) result.values.push_back(std::move(s));
     if (e.record.details) result.details[e.metric_types[i]->info.name] = std::move(v.details);
   }

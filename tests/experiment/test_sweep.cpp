@@ -729,3 +729,31 @@ TEST_CASE("sweep: the declared analyses and their figures are written with the r
   doc["analysis"][0]["within"] = {"range", "size"};
   CHECK(experimentError(doc).pointer() == "/analysis/0/within/1");
 }
+
+namespace {
+
+// Declares two measures and returns one: the kind of mistake that would shift every later column
+// of runs.csv.
+class ShortMetric : public experiment::Metric {
+ public:
+  void begin(const sim::World&) override {}
+  void onStep(const sim::World&) override {}
+  experiment::MeasureValues finish(const sim::World&) const override { return {{Json(1.0)}, {}}; }
+};
+
+}  // namespace
+
+TEST_CASE("sweep: a metric returning fewer values than it declares fails its run, named",
+          "[sweep]") {
+  experiment::MetricRegistry metrics = experiment::builtinMetrics();
+  metrics.add({.info = {.name = "short", .doc = "declares two measures, returns one"},
+               .measures = {{"first", "a number", {}}, {"second", "another", {}}},
+               .make = [](const Params&) { return std::make_unique<ShortMetric>(); }});
+  Json doc = smallExperiment();
+  doc["metrics"] = Json::parse(R"([{"type": "mobbing"}, {"type": "short"}])");
+  doc["duration_s"] = 0.1;
+  const Experiment e = experimentFromJson(doc, kSource + "/exp.json", registry(), metrics);
+  CHECK_THROWS_WITH(executeRun(e, runSpec(e, 0), registry(), metrics),
+                    Catch::Matchers::Contains("metric \"short\" (/metrics/1) returned 1 values "
+                                              "for its 2 declared measures in run 0"));
+}
