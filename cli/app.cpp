@@ -45,6 +45,7 @@ constexpr std::uint64_t kMaxJobs = 4096;  // sweep --jobs
 
 struct CommandLine::Values {
   std::vector<std::string> files;  // validate
+  std::string validate_robot;      // validate --robot
   bool list_json = false, list_markdown = false;
   std::string file, script;  // decide
   bool decide_json = false;
@@ -77,11 +78,16 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   CLI::App& app = app_;
   app.require_subcommand(1);
 
-  auto* validate = app.add_subcommand("validate", "check vehicle or controller files");
+  auto* validate = app.add_subcommand(
+      "validate", "check files of any kind (vehicles, robot models, scenarios, experiments, ...)");
   validate->add_option("FILE", v->files, "JSON files")->required()->check(CLI::ExistingFile);
+  validate
+      ->add_option("--robot", v->validate_robot,
+                   "a robot model file: check that the vehicles read only its sensor groups")
+      ->check(CLI::ExistingFile);
   validate->callback([this, v] {
     action_ = [this, v] {
-      return vehicles::cli::validate(registry_, v->files, std::cout, std::cerr);
+      return vehicles::cli::validate(registry_, v->files, v->validate_robot, std::cout, std::cerr);
     };
   });
 

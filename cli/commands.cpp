@@ -122,13 +122,14 @@ std::string rangeText(const ParamSpec& p) {
 
 }  // namespace
 
-int validate(const Registry& registry, const std::vector<std::string>& files, std::ostream& out,
-             std::ostream& err) {
+int validate(const Registry& registry, const std::vector<std::string>& files,
+             const std::string& robot_model, std::ostream& out, std::ostream& err) {
   int code = 0;
   for (const auto& file : files) {
     try {
       // (the kind first: written in one chain, "FILE: ok (" reached out before a throw)
-      const std::string kind = experiment::validateAnyFile(file, registry);
+      const std::string kind =
+          experiment::validateAnyFile(file, registry, experiment::builtinMetrics(), robot_model);
       out << file << ": ok (" << kind << ")\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";

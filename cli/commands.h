@@ -41,8 +41,9 @@ struct NamedPath {
 std::string sameFileConflict(const std::vector<NamedPath>& outputs,
                              const std::vector<NamedPath>& inputs);
 
-int validate(const Registry& registry, const std::vector<std::string>& files, std::ostream& out,
-             std::ostream& err);
+// Checks every file (a vehicle also against robot_model, when given; see sim::validateFile).
+int validate(const Registry& registry, const std::vector<std::string>& files,
+             const std::string& robot_model, std::ostream& out, std::ostream& err);
 enum class ListFormat { Text, Json, Markdown };
 int list(const Registry& registry, ListFormat format, std::ostream& out);
 int schema(const Registry& registry, std::ostream& out);

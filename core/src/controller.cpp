@@ -130,7 +130,7 @@ Controller Controller::fromJson(const Json& config, const Registry& registry,
       }
       builder.declare(item.key(), impl->nodes.size());
       impl->nodes.push_back(
-          Node{item.key(), where / "behaviors" / item.key(), nullptr, nullptr, {}});
+          Node{item.key(), where / "behaviors" / item.key(), nullptr, nullptr, {}, {}});
     }
     NodeId id = 0;
     for (const auto& item : behaviors.items()) {
@@ -228,6 +228,15 @@ std::vector<std::string> Controller::sensorGroups() const {
     groups.insert(g.begin(), g.end());
   }
   return {groups.begin(), groups.end()};
+}
+
+std::vector<Controller::GroupReader> Controller::groupReaders() const {
+  std::vector<GroupReader> out;
+  for (const auto& node : impl_->nodes) {
+    for (const auto& [group, pointer] : node.group_pointers)
+      out.push_back({group, node.name, pointer});
+  }
+  return out;
 }
 
 std::size_t Controller::messagesPerTick() const {

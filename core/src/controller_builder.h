@@ -18,6 +18,8 @@ struct Node {
   std::unique_ptr<Behavior> behavior;
   std::unique_ptr<Arbiter> arbiter;
   std::vector<std::string> states;  // a state machine's state names (StateChange indices)
+  // The groups the node reads, each with the pointer where it is named (Controller::groupReaders).
+  std::vector<std::pair<std::string, std::string>> group_pointers;
 };
 
 // A reference from one node (or the root entry) to another, kept to find cycles.
@@ -38,13 +40,22 @@ class Builder : public BuildContext {
   void build(NodeId id, const Json& object, const JsonPointer& where) {
     const Params params = registry_.validate(object, where, nodes_[id].name);
     building_.push_back(id);
+    std::vector<std::string> groups;
     if (params.type().kind == NodeKind::Behavior) {
       auto behavior = params.type().make_behavior(params);
+      groups = behavior->sensorGroups();
       nodes_[id].behavior = std::move(behavior);
     } else {
       auto arbiter = params.type().make_arbiter(params, *this);
       nodes_[id].states = arbiter->stateNames();
+      groups = arbiter->sensorGroups();
       nodes_[id].arbiter = std::move(arbiter);
+    }
+    for (const std::string& g : groups) {
+      const bool named_by_sensor = object.is_object() && object.contains("sensor") &&
+                                   object["sensor"].is_string() && object["sensor"] == g;
+      nodes_[id].group_pointers.emplace_back(
+          g, (named_by_sensor ? where / "sensor" : where).to_string());
     }
     building_.pop_back();
   }
@@ -95,7 +106,7 @@ class Builder : public BuildContext {
       target = it->second;
     } else if (entry.is_object()) {
       target = nodes_.size();
-      nodes_.push_back(Node{where.to_string(), where, nullptr, nullptr, {}});
+      nodes_.push_back(Node{where.to_string(), where, nullptr, nullptr, {}, {}});
       build(target, entry, where);
     } else {
       throw ConfigError("", where.to_string(),

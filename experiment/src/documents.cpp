@@ -13,9 +13,11 @@ bool isExperiment(const Json& document) {
 }
 
 std::string validateAnyFile(const std::string& path, const Registry& registry,
-                            const MetricRegistry& metrics) {
+                            const MetricRegistry& metrics, const std::string& robot_model) {
   const Json document = loadJsonFile(path);
-  if (!isExperiment(document)) return sim::validateFile(path, registry);
+  if (!isExperiment(document) || !robot_model.empty()) {
+    return sim::validateFile(path, registry, robot_model);
+  }
   const Experiment e = experimentFromJson(document, path, registry, metrics);
   std::string factors;
   for (const Factor& f : e.factors) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,26 +23,8 @@ std::string lampKey(const LampModel& l) {
 
 }  // namespace
 
+using detail::loadReferenced;
 using detail::resolve;
-
-namespace {
-
-// Reads a file that a document names at `pointer`; when it cannot be read (missing, not a
-// regular file, too large), the error is the naming document's, at that key. (Errors inside the
-// file name the file itself.)
-Json loadReferenced(const std::string& path, const std::string& referrer,
-                    const std::string& pointer, const std::string& what) {
-  try {
-    return loadJsonFile(path);
-  } catch (const ConfigError& e) {
-    if (e.file() != path || !e.pointer().empty() || e.expected().rfind("a JSON file", 0) != 0) {
-      throw;
-    }
-    throw ConfigError(referrer, pointer, what + " (" + path + ")", e.found());
-  }
-}
-
-}  // namespace
 
 MemoryEstimate estimateMemory(const World& world) {
   MemoryEstimate m;
@@ -98,6 +81,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
   std::vector<std::pair<const Json*, std::shared_ptr<const RobotModel>>> inline_models;
   std::map<std::pair<const RobotModel*, std::string>, std::shared_ptr<const RobotModel>> lamped;
   std::map<std::string, Json> vehicles;
+  std::set<std::pair<std::string, const RobotModel*>> checked;  // (vehicle, model) pairs
   for (std::size_t i = 0; i < scenario.robots.size(); ++i) {
     throwIfMemoryExhausted();  // (where unwinding is safe; see memory_reserve.h)
     const RobotSpec& spec = scenario.robots[i];
@@ -176,6 +160,16 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
         throw ConfigError(scenario.file, spec.vehicle_at + e.pointer(), e.expected(), e.found());
       }
     }();
+    // A group the controller reads and the model lacks is a mistake in the vehicle: said there
+    // (once per vehicle and model), not at the robot.
+    if (checked.insert({vehicle_file + "#" + spec.vehicle_at, model.get()}).second) {
+      if (spec.vehicle.empty()) {
+        checkSensorGroups(controller, *model, scenario.file, spec.vehicle_at);
+      } else {
+        checkSensorGroups(controller, *model, vehicle_file, "",
+                          scenario.file + " at " + spec.vehicle_at);
+      }
+    }
     try {
       world.addRobot(model, spec.pose, std::move(controller));
     } catch (const std::invalid_argument& e) {

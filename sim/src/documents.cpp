@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "paths.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
@@ -27,16 +28,38 @@ DocumentKind documentKind(const Json& document, const std::string& file) {
       describe(document));
 }
 
-std::string validateFile(const std::string& path, const Registry& registry) {
+std::string validateFile(const std::string& path, const Registry& registry,
+                         const std::string& robot_model) {
   const Json document = loadJsonFile(path);
-  switch (documentKind(document, path)) {
+  const DocumentKind kind = documentKind(document, path);
+  if (!robot_model.empty() && kind != DocumentKind::Vehicle && kind != DocumentKind::Controller) {
+    throw ConfigError(path, "", "a vehicle or controller (to check against --robot)",
+                      "another kind of document");
+  }
+  switch (kind) {
     case DocumentKind::Vehicle:
     case DocumentKind::Controller: {
       const Controller c = controllerFromDocument(document, registry, path);
       const std::size_t nodes = c.nodeNames().size();
       const auto groups = c.sensorGroups();
-      return fmt::format("vehicle, {} node{}; sensor groups: {}", nodes, nodes == 1 ? "" : "s",
-                         groups.empty() ? std::string("none") : joinNames(groups));
+      std::string summary =
+          fmt::format("vehicle, {} node{}; sensor groups: {}", nodes, nodes == 1 ? "" : "s",
+                      groups.empty() ? std::string("none") : joinNames(groups));
+      // The robot model it runs on: the one given, else its own.
+      std::string model_file = robot_model;
+      Json model_document;
+      if (!model_file.empty()) {
+        model_document = loadJsonFile(model_file);
+      } else if (document.contains("robot") && document["robot"].is_string()) {
+        model_file = detail::resolve(path, document["robot"].get<std::string>());
+        model_document = detail::loadReferenced(model_file, path, "/robot", "a robot model file");
+      }
+      if (!model_file.empty()) {
+        const RobotModel m = robotModelFromJson(model_document, model_file);
+        checkSensorGroups(c, m, path);
+        summary += fmt::format("; fits robot model \"{}\"", m.name);
+      }
+      return summary;
     }
     case DocumentKind::PerceptScript:
       return fmt::format("percept script, {} ticks", perceptsFromScript(document, path).size());

@@ -212,6 +212,52 @@ def check_run_options(opts):
                "the saved world ran differently:\n%s\n%s" % (r.stdout, again.stdout))
 
 
+def check_validate_robot(opts):
+    """A sensor group the vehicle reads and the robot model lacks is reported in the vehicle file,
+    at the behaviour's "sensor" key, with the nearest group: by validate --robot, through the
+    vehicle's own "robot", and from a scenario that uses the vehicle (naming the scenario)."""
+    epuck = os.path.join(opts.source, "configs", "robots", "epuck.json")
+    with open(os.path.join(opts.source, "configs", "vehicles", "fear_avoid.json")) as f:
+        vehicle = json.load(f)
+    vehicle["controller"]["behaviors"]["fear"]["sensor"] = "lights"
+    where = "at /controller/behaviors/fear/sensor: expected a sensor group of robot model " \
+            '"e-puck" (one of: light, proximity), found the group "lights" (did you mean ' \
+            '"light"?), read by "fear"'
+    with tempfile.TemporaryDirectory() as d:
+        bad = os.path.join(d, "bad.json")
+        with open(bad, "w") as f:
+            json.dump(vehicle, f)
+        r = run([opts.vehicles, "validate", bad])
+        expect(r.returncode == 0, "without a model the vehicle is fine: " + r.stderr)
+        r = run([opts.vehicles, "validate", bad, "--robot", epuck])
+        expect(r.returncode == 1 and r.stderr.startswith(bad + ": " + where), r.stderr)
+        good = os.path.join(opts.source, "configs", "vehicles", "fear_avoid.json")
+        r = run([opts.vehicles, "validate", good, "--robot", epuck])
+        expect(r.returncode == 0 and 'fits robot model "e-puck"' in r.stdout, r.stdout + r.stderr)
+        # The vehicle's own robot model, named relative to it; a missing one at its key.
+        with_robot = os.path.join(d, "with_robot.json")
+        with open(with_robot, "w") as f:
+            json.dump(dict(vehicle, robot=os.path.relpath(epuck, d)), f)
+        r = run([opts.vehicles, "validate", with_robot])
+        expect(r.returncode == 1 and where in r.stderr, r.stderr)
+        with open(with_robot, "w") as f:
+            json.dump(dict(vehicle, robot="no_such_model.json"), f)
+        r = run([opts.vehicles, "validate", with_robot])
+        expect(r.returncode == 1 and r.stderr.startswith(with_robot + ": at /robot: expected a "
+                                                         "robot model file"), r.stderr)
+        # From a scenario: the error is the vehicle's, and says who used it.
+        scenario = os.path.join(d, "scenario.json")
+        with open(scenario, "w") as f:
+            json.dump({"arena": {"width_m": 1, "height_m": 1}, "robot": epuck,
+                       "vehicle": "bad.json", "generate": {"robots": 3}}, f)
+        r = run([opts.vehicles, "validate", scenario])
+        expect(r.returncode == 1 and r.stderr.startswith(bad + ": " + where) and
+               r.stderr.rstrip().endswith("; used by %s at /vehicle" % scenario), r.stderr)
+        r = run([opts.vehicles, "validate", scenario, "--robot", epuck])
+        expect(r.returncode == 1 and "a vehicle or controller (to check against --robot)"
+               in r.stderr, r.stderr)
+
+
 def check_misspelt(opts):
     """A misspelt command or option is a usage error (exit 2) with the nearest match, and never
     starts anything; a word near nothing gets the list of commands or the command's help."""

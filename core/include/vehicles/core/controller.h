@@ -49,6 +49,15 @@ class Controller {
   std::string state() const;
   // Sensor groups any node reads, sorted.
   std::vector<std::string> sensorGroups() const;
+  // Who reads each group, for messages: the node's name and the JSON pointer (in the document
+  // given to fromJson) of where the group is named: the node's "sensor" key when it names the
+  // group, else the node. In node order.
+  struct GroupReader {
+    std::string group;
+    std::string node;
+    std::string pointer;
+  };
+  std::vector<GroupReader> groupReaders() const;
   // The most messages the controller may send in one tick (summed over its arbiters).
   std::size_t messagesPerTick() const;
   // The names behind a decision's indices, for writing: a node's name ("" for kNoNode), and a

@@ -14,8 +14,10 @@ bool isExperiment(const Json& document);
 
 // Checks any document (experiments: every level and cell builds); returns a one-line
 // description. Throws ConfigError.
+// robot_model: a robot model file to check a vehicle against (sim::validateFile).
 std::string validateAnyFile(const std::string& path, const Registry& registry,
-                            const MetricRegistry& metrics = builtinMetrics());
+                            const MetricRegistry& metrics = builtinMetrics(),
+                            const std::string& robot_model = "");
 
 // sim::fullSchema with the experiment definition added.
 Json fullSchema(const Registry& registry, const MetricRegistry& metrics = builtinMetrics());

@@ -14,8 +14,11 @@ enum class DocumentKind { Vehicle, Controller, PerceptScript, RobotModel, Scenar
 DocumentKind documentKind(const Json& document, const std::string& file);
 
 // Loads and fully checks a file of any kind (a scenario is built, with its robot models and
-// vehicles); returns a one-line summary. Throws ConfigError.
-std::string validateFile(const std::string& path, const Registry& registry);
+// vehicles); returns a one-line summary. Throws ConfigError. A vehicle is checked against a robot
+// model too (every sensor group it reads): robot_model when given, else the vehicle's own
+// "robot" file.
+std::string validateFile(const std::string& path, const Registry& registry,
+                         const std::string& robot_model = "");
 
 // The JSON Schema (draft-07) of every document kind.
 Json fullSchema(const Registry& registry);

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "vehicles/core/controller.h"
 #include "vehicles/core/registry.h"
 #include "vehicles/sim/branchless.h"
 
@@ -158,6 +159,15 @@ RobotModel robotModelFromJson(const Json& document, const std::string& file);
 // JSON Schema (draft-07) of a robot model document, with a group object per registered sensor
 // type.
 Json robotModelSchema();
+
+// Checks that a controller reads only sensor groups the model has. On the first group it lacks,
+// throws ConfigError in the controller's file at the pointer where the group is named (prefix +
+// Controller::groupReaders' pointer), naming the reading node, the model's groups and the
+// nearest of them; used_by, when given, says which document included the controller (e.g.
+// "scenario.json at /vehicle").
+void checkSensorGroups(const Controller& controller, const RobotModel& model,
+                       const std::string& file, const std::string& prefix = "",
+                       const std::string& used_by = "");
 
 // Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}); throws
 // ConfigError at its pointer. Also used for a scenario's robots[].lamp.
