@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "commands.h"
@@ -56,8 +57,23 @@ int sweep(const Registry& registry, const SweepCommand& command, std::ostream& o
         return 2;
       }
     }
-    const experiment::Experiment e =
-        experiment::experimentFromJson(document, command.experiment, registry);
+    std::optional<experiment::Experiment> loaded;
+    try {
+      loaded = experiment::experimentFromJson(document, command.experiment, registry);
+    } catch (const ConfigError& ex) {
+      // A value given on the command line is the option's mistake, not the file's.
+      const std::pair<const char*, const std::string*> options[] = {
+          {"factor", &command.compare_factor}, {"baseline", &command.compare_baseline}};
+      for (const auto& [name, value] : options) {
+        if (command.compare && !value->empty() && ex.pointer() == std::string("/compare/") + name) {
+          err << "vehicles compare: --" << name << ": expected " << ex.expected() << ", found "
+              << ex.found() << "\n";
+          return 2;
+        }
+      }
+      throw;
+    }
+    const experiment::Experiment& e = *loaded;
     experiment::SweepOptions o;
     o.out_dir = command.out_dir.empty() ? defaultOut(command.experiment) : command.out_dir;
     o.jobs = command.jobs;

@@ -422,11 +422,13 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
                                   "no such key");
               }
               level.sets.emplace_back(*pointer, l["value"]);
+              level.written_at.push_back((lat / "value").to_string());
             } else {
               const Json& set = l["set"];
               requireObject(set, lat / "set", "an object {pointer: value}");
               for (const auto& [text, value] : set.items()) {
                 level.sets.emplace_back(checkPointer(text, lat / "set"), value);
+                level.written_at.push_back((lat / "set" / text).to_string());
               }
             }
           } else {
@@ -437,6 +439,7 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
             }
             level.label = levelLabel(l);
             level.sets.emplace_back(*pointer, l);
+            level.written_at.push_back(lat.to_string());
           }
           if (level.label.empty() || !labels.insert(level.label).second) {
             throw ConfigError("", lat.to_string(), "a level whose label is non-empty and unique",
@@ -502,8 +505,11 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
         if (f.name == spec.factor) factor = &f;
       }
       if (!factor) {
+        const std::string close = closestMatch(spec.factor, names);
         throw ConfigError("", (at / "factor").to_string(),
-                          "one of the factors: " + joinNames(names), "\"" + spec.factor + "\"");
+                          "one of the factors: " + joinNames(names),
+                          "\"" + spec.factor + "\"" +
+                              (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
       }
       std::vector<std::string> labels;
       for (const Level& l : factor->levels) labels.push_back(l.label);
@@ -511,9 +517,11 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
                           ? readString(c["baseline"], at / "baseline", "a level label")
                           : labels.front();
       if (std::find(labels.begin(), labels.end(), spec.baseline) == labels.end()) {
+        const std::string close = closestMatch(spec.baseline, labels);
         throw ConfigError("", (at / "baseline").to_string(),
                           "one of the levels of " + spec.factor + ": " + joinNames(labels),
-                          "\"" + spec.baseline + "\"");
+                          "\"" + spec.baseline + "\"" +
+                              (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
       }
       spec.measures = stringList(c, at, "measures");
       if (!c.contains("measures")) {
@@ -591,11 +599,24 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
     throw err.file().empty() ? err.inFile(file) : err;
   }
 
-  // Every level, then every cell (when there are not too many), must build on world 0.
-  auto tryBuild = [&](const Json& doc, const std::string& at, const std::string& what) {
+  // Every level, then every cell (when there are not too many), must build on world 0. A
+  // mistake inside a value a level writes is the experiment file's, where the value is written
+  // (the scenario would report it at the place the value was put); any other is said at `at`.
+  auto tryBuild = [&](const Json& doc, const std::string& at, const std::string& what,
+                      const Level* level) {
     try {
       sim::buildWorld(sim::scenarioFromJson(doc, e.scenario_file), registry);
     } catch (const ConfigError& err) {
+      const std::string& p = err.pointer();
+      for (std::size_t s = 0; level && err.file() == e.scenario_file && s < level->sets.size();
+           ++s) {
+        const std::string put = level->sets[s].first.to_string();
+        if (p == put || (p.starts_with(put) && p[put.size()] == '/')) {
+          throw ConfigError(
+              file, level->written_at[s] + p.substr(put.size()), err.expected(),
+              err.found() + " (in the level's value, put at " + put + " of the scenario)");
+        }
+      }
       throw ConfigError(file, at, what + " that gives a valid scenario", err.what());
     }
   };
@@ -605,14 +626,14 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
       RunSpec r = first;
       r.levels[k] = j;
       tryBuild(runScenario(e, r), (JsonPointer("/factors") / k / "levels" / j).to_string(),
-               "a level");
+               "a level", &e.factors[k].levels[j]);
     }
   }
   constexpr std::size_t kCellsChecked = 256;
   if (e.factors.size() > 1 && e.cells() <= kCellsChecked) {
     for (std::size_t c = 0; c < e.cells(); ++c) {
       const RunSpec r = runSpec(e, c);
-      tryBuild(runScenario(e, r), "/factors", "a combination of levels");
+      tryBuild(runScenario(e, r), "/factors", "a combination of levels", nullptr);
     }
   }
   return e;

@@ -258,6 +258,38 @@ def check_validate_robot(opts):
                in r.stderr, r.stderr)
 
 
+def check_level_errors(opts):
+    """A mistake inside a factor level's value is reported in the experiment file, where the value
+    is written (not in the scenario, where it is put); a misspelt --factor or --baseline of
+    compare is the option's usage error, with the nearest name, and runs nothing."""
+    with open(os.path.join(opts.source, "configs", "compare", "seeker_arbiters.json")) as f:
+        doc = json.load(f)
+    doc["scenario"] = os.path.join(opts.source, "configs", "compare", "cluttered.json")
+    with tempfile.TemporaryDirectory() as d:
+        good = os.path.join(d, "good.json")
+        with open(good, "w") as f:
+            json.dump(doc, f)
+        doc["factors"][0]["levels"][1]["value"]["inputs"][1] = "lov"
+        bad = os.path.join(d, "bad.json")
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        r = run([opts.vehicles, "validate", bad])
+        expect(r.returncode == 1 and r.stderr.startswith(
+            bad + ': at /factors/0/levels/1/value/inputs/1: expected the name of a behaviour') and
+            '(did you mean "love"?)' in r.stderr, r.stderr)
+        out = os.path.join(d, "out")
+        for option, value, expected in [
+                ("--factor", "arbitr", 'vehicles compare: --factor: expected one of the factors: '
+                                       'arbiter, found "arbitr" (did you mean "arbiter"?)'),
+                ("--baseline", "wieghted", 'vehicles compare: --baseline: expected one of the '
+                                           'levels of arbiter: subsumption, weighted, '
+                                           'winner_take_all, voting, found "wieghted" (did you '
+                                           'mean "weighted"?)')]:
+            r = run([opts.vehicles, "compare", good, option, value, "--out", out])
+            expect(r.returncode == 2 and r.stderr.strip() == expected, r.stderr)
+            expect(not os.path.exists(out), "%s %s wrote its folder" % (option, value))
+
+
 def check_misspelt(opts):
     """A misspelt command or option is a usage error (exit 2) with the nearest match, and never
     starts anything; a word near nothing gets the list of commands or the command's help."""

@@ -40,6 +40,7 @@ namespace vehicles::experiment {
 struct Level {
   std::string label;
   std::vector<std::pair<JsonPointer, Json>> sets;  // pointer -> value
+  std::vector<std::string> written_at;  // per set: its value's JSON pointer in the experiment
 };
 
 struct Factor {
