@@ -128,9 +128,11 @@ int validate(const Registry& registry, const std::vector<std::string>& files,
   for (const auto& file : files) {
     try {
       // (the kind first: written in one chain, "FILE: ok (" reached out before a throw)
-      const std::string kind =
-          experiment::validateAnyFile(file, registry, experiment::builtinMetrics(), robot_model);
+      std::vector<ConfigWarning> warnings;
+      const std::string kind = experiment::validateAnyFile(
+          file, registry, experiment::builtinMetrics(), robot_model, &warnings);
       out << file << ": ok (" << kind << ")\n";
+      for (const ConfigWarning& w : warnings) err << w.text() << "\n";
     } catch (const ConfigError& e) {
       err << e.what() << "\n";
       code = 1;
@@ -311,6 +313,9 @@ int run(const Registry& registry, const RunOptions& options, std::ostream& out, 
     }
     if (options.threads > 0) scenario.world.threads = options.threads;
     sim::World world = sim::buildWorld(scenario, registry);
+    for (const ConfigWarning& w : sim::scenarioWarnings(scenario, registry)) {
+      err << w.text() << "\n";
+    }
     if (!options.save_world.empty()) {
       experiment::OutputFile saved(options.save_world);
       const auto dir = std::filesystem::absolute(options.save_world).parent_path().string();

@@ -253,7 +253,8 @@ void registerBehaviors(Registry& registry) {
        .params = {param::number("speed", 0.4, -1.0, 1.0, "forward speed, fraction of max"),
                   param::number("max_turn", 0.3, 0.0, 1.0,
                                 "turn amplitude, fraction of max wheel speed"),
-                  param::number("period_s", 1.0, 1e-3, kInf, "time between turn targets, s"),
+                  param::number("period_s", 1.0, 1e-3, kInf, "time between turn targets, s")
+                      .typically(0.5, 60.0, "is it in milliseconds?"),
                   param::integer("seed", 0, 0, 9.0e15, "mixed with the run seed and robot id"),
                   param::number("activation", 1.0, 0.0, 1.0, "constant activation")},
        .make_behavior = [](const Params& p) -> std::unique_ptr<Behavior> {

@@ -13,12 +13,20 @@ bool isExperiment(const Json& document) {
 }
 
 std::string validateAnyFile(const std::string& path, const Registry& registry,
-                            const MetricRegistry& metrics, const std::string& robot_model) {
+                            const MetricRegistry& metrics, const std::string& robot_model,
+                            std::vector<ConfigWarning>* warnings) {
   const Json document = loadJsonFile(path);
   if (!isExperiment(document) || !robot_model.empty()) {
-    return sim::validateFile(path, registry, robot_model);
+    return sim::validateFile(path, registry, robot_model, warnings);
   }
   const Experiment e = experimentFromJson(document, path, registry, metrics);
+  if (warnings) {
+    // The base scenario's, and the levels' own nodes (e.g. an arbiter a level puts in place).
+    *warnings = sim::scenarioWarnings(sim::loadScenario(e.scenario_file), registry);
+    for (ConfigWarning& w : typicalRangeWarnings(document, registry, path)) {
+      warnings->push_back(std::move(w));
+    }
+  }
   std::string factors;
   for (const Factor& f : e.factors) {
     factors.append(factors.empty() ? "" : " x ")

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 #include "paths.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
@@ -28,8 +30,32 @@ DocumentKind documentKind(const Json& document, const std::string& file) {
       describe(document));
 }
 
+std::vector<ConfigWarning> scenarioWarnings(const Scenario& scenario, const Registry& registry) {
+  std::vector<ConfigWarning> out;
+  if (scenario.robots.empty()) {
+    out.push_back({scenario.file, "",
+                   "the scenario places no robots (no \"robots\" and no robots to "
+                   "\"generate\"): it runs, but nothing moves"});
+  }
+  std::set<std::string> seen;  // each vehicle once: a file, or an inline one by its pointer
+  for (const RobotSpec& r : scenario.robots) {
+    if (!seen.insert(r.vehicle.empty() ? "#" + r.vehicle_at : r.vehicle).second) continue;
+    if (r.vehicle.empty()) {
+      for (ConfigWarning w : typicalRangeWarnings(r.vehicle_json, registry, scenario.file)) {
+        w.pointer = r.vehicle_at + w.pointer;
+        out.push_back(std::move(w));
+      }
+    } else {
+      for (ConfigWarning& w : typicalRangeWarnings(loadJsonFile(r.vehicle), registry, r.vehicle)) {
+        out.push_back(std::move(w));
+      }
+    }
+  }
+  return out;
+}
+
 std::string validateFile(const std::string& path, const Registry& registry,
-                         const std::string& robot_model) {
+                         const std::string& robot_model, std::vector<ConfigWarning>* warnings) {
   const Json document = loadJsonFile(path);
   const DocumentKind kind = documentKind(document, path);
   if (!robot_model.empty() && kind != DocumentKind::Vehicle && kind != DocumentKind::Controller) {
@@ -40,6 +66,7 @@ std::string validateFile(const std::string& path, const Registry& registry,
     case DocumentKind::Vehicle:
     case DocumentKind::Controller: {
       const Controller c = controllerFromDocument(document, registry, path);
+      if (warnings) *warnings = typicalRangeWarnings(document, registry, path);
       const std::size_t nodes = c.nodeNames().size();
       const auto groups = c.sensorGroups();
       std::string summary =
@@ -73,6 +100,7 @@ std::string validateFile(const std::string& path, const Registry& registry,
     case DocumentKind::Scenario: {
       const Scenario s = scenarioFromJson(document, path);
       const World w = buildWorld(s, registry);
+      if (warnings) *warnings = scenarioWarnings(s, registry);
       return fmt::format("scenario, {} robots, {} boxes, {} lights, {} s", w.robotCount(),
                          s.world.boxes.size(), s.world.lights.size(), s.duration_s);
     }

@@ -537,3 +537,17 @@ TEST_CASE("Arbitration::winner and accumulate", "[arbiters]") {
     CHECK(out[1] == Contribution{1, 0.3, 0.0});
   }
 }
+
+TEST_CASE("typical ranges: a nested inline node's unusual number is warned about at its pointer",
+          "[arbiters]") {
+  const vehicles::Registry registry = vehicles::builtinRegistry();
+  const auto doc = vehicles::Json::parse(R"({"behaviors": {"w": {"type": "wander"}},
+    "arbiter": {"type": "subsumption", "layers": [
+      {"type": "wander", "period_s": 0.2}, {"use": {"type": "wander", "period_s": 5}}, "w"]}})");
+  const auto warnings = vehicles::typicalRangeWarnings(doc, registry, "c.json");
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].pointer == "/arbiter/layers/0/period_s");
+  CHECK(
+      warnings[0].text().starts_with("c.json: at /arbiter/layers/0/period_s: warning: "
+                                     "\"period_s\" is 0.2, outside its typical range 0.5 to 60"));
+}

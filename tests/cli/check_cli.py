@@ -60,6 +60,54 @@ def check_validate_configs(opts):
     expect(r.returncode == 0, "validate failed:\n" + r.stderr)
     for f in files:
         expect(f + ": ok" in r.stdout, "no ok line for " + f)
+    # Every shipped config of any kind validates, with no warning.
+    everything = configs(opts.source)
+    r = run([opts.vehicles, "validate", *everything], timeout=600)
+    expect(r.returncode == 0 and r.stderr == "", "shipped configs: " + r.stderr)
+
+
+def check_warnings(opts):
+    """Allowed but unusual values are warnings (exit 0) from validate and run, said where they
+    are written: a parameter outside its typical range, and a scenario with no robots."""
+    epuck = os.path.join(opts.source, "configs", "robots", "epuck.json")
+    vehicle = {"controller": {"behaviors": {"w": {"type": "wander", "period_s": 1500}},
+                              "arbiter": "w"}}
+    warning = ('at /controller/behaviors/w/period_s: warning: "period_s" is 1500, outside its '
+               'typical range 0.5 to 60 (time between turn targets, s); is it in milliseconds?')
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "wander.json")
+        with open(path, "w") as f:
+            json.dump(vehicle, f)
+        r = run([opts.vehicles, "validate", path])
+        expect(r.returncode == 0 and r.stderr.strip() == path + ": " + warning, r.stderr)
+        scenario = os.path.join(d, "scenario.json")
+        with open(scenario, "w") as f:
+            json.dump({"arena": {"width_m": 1, "height_m": 1}, "robot": epuck,
+                       "vehicle": "wander.json", "generate": {"robots": 2}}, f)
+        for args in (["validate", scenario], ["run", scenario, "--duration", "0.1"]):
+            r = run([opts.vehicles] + args)
+            expect(r.returncode == 0 and r.stderr.strip() == path + ": " + warning,
+                   "%s: %s" % (args[0], r.stderr))
+        inline = os.path.join(d, "inline.json")
+        with open(inline, "w") as f:
+            json.dump({"arena": {"width_m": 1, "height_m": 1}, "robot": epuck,
+                       "vehicle": vehicle, "generate": {"robots": 2}}, f)
+        r = run([opts.vehicles, "validate", inline])
+        expect(r.returncode == 0 and
+               r.stderr.strip() == inline + ": " + warning.replace("at /", "at /vehicle/"),
+               r.stderr)
+        with open(scenario, "w") as f:
+            json.dump({"arena": {"width_m": 1, "height_m": 1}, "robot": epuck,
+                       "vehicle": "wander.json"}, f)
+        r = run([opts.vehicles, "validate", scenario])
+        expect(r.returncode == 0 and "warning: the scenario places no robots" in r.stderr,
+               r.stderr)
+        # A value inside the typical range says nothing.
+        vehicle["controller"]["behaviors"]["w"]["period_s"] = 1.5
+        with open(path, "w") as f:
+            json.dump(vehicle, f)
+        r = run([opts.vehicles, "validate", path])
+        expect(r.returncode == 0 and r.stderr == "", r.stderr)
 
 
 def check_validate_errors(opts):

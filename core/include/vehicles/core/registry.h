@@ -42,8 +42,20 @@ struct ParamSpec {
   std::size_t rows = 0;              // Matrix
   std::string doc;                   // one line, with units
   Json schema;                       // Json: the JSON Schema of the value
+  // Number: the range values usually fall in, inside [min, max]; a value outside it is allowed
+  // but warned about (typicalRangeWarnings), with typical_hint (e.g. "is it in milliseconds?").
+  double typical_min = -std::numeric_limits<double>::infinity();
+  double typical_max = std::numeric_limits<double>::infinity();
+  std::string typical_hint;
 
   bool required() const { return default_value.is_null() && !optional; }
+  // The same parameter with a typical range.
+  ParamSpec typically(double lo, double hi, std::string hint = "") && {
+    typical_min = lo;
+    typical_max = hi;
+    typical_hint = std::move(hint);
+    return std::move(*this);
+  }
 };
 
 // Helpers to declare parameters tersely.
@@ -163,5 +175,19 @@ double readNumber(const Json& value, const JsonPointer& where, double min, doubl
 
 // Reads a string; ConfigError otherwise.
 std::string readString(const Json& value, const JsonPointer& where, const std::string& what);
+
+// A value that is allowed but unusual, said where it is written.
+struct ConfigWarning {
+  std::string file;
+  std::string pointer;
+  std::string message;
+  // "file: at pointer: warning: message"
+  std::string text() const;
+};
+
+// Warnings for the parameters of every node object (an object whose "type" is a registered
+// type) in document whose numbers lie outside their typical range.
+std::vector<ConfigWarning> typicalRangeWarnings(const Json& document, const Registry& registry,
+                                                const std::string& file);
 
 }  // namespace vehicles

@@ -17,7 +17,8 @@ bool isExperiment(const Json& document);
 // robot_model: a robot model file to check a vehicle against (sim::validateFile).
 std::string validateAnyFile(const std::string& path, const Registry& registry,
                             const MetricRegistry& metrics = builtinMetrics(),
-                            const std::string& robot_model = "");
+                            const std::string& robot_model = "",
+                            std::vector<ConfigWarning>* warnings = nullptr);
 
 // sim::fullSchema with the experiment definition added.
 Json fullSchema(const Registry& registry, const MetricRegistry& metrics = builtinMetrics());

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "vehicles/core/registry.h"
+#include "vehicles/sim/scenario.h"
 
 namespace vehicles::sim {
 
@@ -18,7 +20,13 @@ DocumentKind documentKind(const Json& document, const std::string& file);
 // model too (every sensor group it reads): robot_model when given, else the vehicle's own
 // "robot" file.
 std::string validateFile(const std::string& path, const Registry& registry,
-                         const std::string& robot_model = "");
+                         const std::string& robot_model = "",
+                         std::vector<ConfigWarning>* warnings = nullptr);
+
+// What is allowed but unusual in a scenario: parameters outside their typical range in its
+// vehicles (inline, or each vehicle file once, named by its file), and a scenario that places
+// no robots.
+std::vector<ConfigWarning> scenarioWarnings(const Scenario& scenario, const Registry& registry);
 
 // The JSON Schema (draft-07) of every document kind.
 Json fullSchema(const Registry& registry);

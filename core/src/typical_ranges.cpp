@@ -1,0 +1,51 @@
+// Warnings for allowed but unusual parameter values: a number outside its parameter's typical
+// range (ParamSpec::typically), e.g. a period written in milliseconds where seconds are meant.
+#include <fmt/format.h>
+
+#include "vehicles/core/registry.h"
+
+namespace vehicles {
+
+std::string ConfigWarning::text() const {
+  return (file.empty() ? std::string("<inline>") : file) + ": at " +
+         (pointer.empty() ? std::string("the document root") : pointer) + ": warning: " + message;
+}
+
+namespace {
+
+void walk(const Json& value, const JsonPointer& at, const Registry& registry,
+          const std::string& file, std::vector<ConfigWarning>& out) {
+  if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) walk(value[i], at / i, registry, file, out);
+    return;
+  }
+  if (!value.is_object()) return;
+  const auto type = value.find("type");
+  const TypeInfo* info = type != value.end() && type->is_string()
+                             ? registry.find(type->get_ref<const std::string&>())
+                             : nullptr;
+  for (const auto& [key, child] : value.items()) {
+    const ParamSpec* spec = info ? info->param(key) : nullptr;
+    if (spec && child.is_number() && spec->type == ParamType::Number) {
+      const double v = child.get<double>();
+      if (v < spec->typical_min || v > spec->typical_max) {
+        out.push_back({file, (at / key).to_string(),
+                       fmt::format("\"{}\" is {}, outside its typical range {} to {} ({}){}", key,
+                                   child.dump(), spec->typical_min, spec->typical_max, spec->doc,
+                                   spec->typical_hint.empty() ? "" : "; " + spec->typical_hint)});
+      }
+    }
+    walk(child, at / key, registry, file, out);
+  }
+}
+
+}  // namespace
+
+std::vector<ConfigWarning> typicalRangeWarnings(const Json& document, const Registry& registry,
+                                                const std::string& file) {
+  std::vector<ConfigWarning> out;
+  walk(document, JsonPointer(), registry, file, out);
+  return out;
+}
+
+}  // namespace vehicles
