@@ -91,7 +91,9 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
     };
   });
 
-  auto* list = app.add_subcommand("list", "the behaviour and arbiter types with their parameters");
+  auto* list = app.add_subcommand("list",
+                                  "every kind with its parameters: behaviours, arbiters, metrics, "
+                                  "sensors, conditions, actions");
   auto* json_flag = list->add_flag("--json", v->list_json, "machine-readable output");
   list->add_flag("--markdown", v->list_markdown, "a Markdown table (the README's)")
       ->excludes(json_flag);

@@ -13,6 +13,7 @@
 #include <ostream>
 #include <set>
 
+#include "vehicles/core/condition.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
@@ -145,17 +146,24 @@ int validate(const Registry& registry, const std::vector<std::string>& files,
 }
 
 int list(const Registry& registry, ListFormat format, std::ostream& out) {
-  // Behaviours, arbiters, (from the experiment module) scenario metrics and (from the
-  // simulator) sensor kinds.
+  // Behaviours, arbiters, (from the experiment module) scenario metrics, (from the simulator)
+  // sensor kinds, and the conditions and actions of state machines.
   struct Group {
     const char* kind;   // JSON / Markdown kind
     const char* title;  // text heading
     std::vector<const TypeInfo*> types;
   };
-  std::vector<Group> groups = {{"behavior", "Behaviours", {}},
-                               {"arbiter", "Arbiters", {}},
-                               {"metric", "Metrics (experiment files)", {}},
-                               {"sensor", "Sensor kinds (robot-model files)", {}}};
+  std::vector<Group> groups = {
+      {"behavior", "Behaviours", {}},
+      {"arbiter", "Arbiters", {}},
+      {"metric", "Metrics (experiment files)", {}},
+      {"sensor", "Sensor kinds (robot-model files)", {}},
+      {"condition", "Conditions (state-machine transitions and rules)", {}},
+      {"action", "Actions (state-machine transitions and rules)", {}}};
+  const std::vector<TypeInfo> conditions = conditionKinds();
+  const std::vector<TypeInfo> actions = actionKinds();
+  for (const TypeInfo& t : conditions) groups[4].types.push_back(&t);
+  for (const TypeInfo& t : actions) groups[5].types.push_back(&t);
   // Sensor kinds declare their parameters as types do (the keys of a group besides the common
   // ones: kind, doc, noise, lookup_table, sensors).
   std::vector<TypeInfo> sensor_kinds;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
@@ -263,6 +264,66 @@ Actions parseActions(const Json& object, const JsonPointer& where) {
   if (auto it = object.find("set"); it != object.end()) a.set = readNames(*it, where / "set");
   if (auto it = object.find("clear"); it != object.end()) a.clear = readNames(*it, where / "clear");
   return a;
+}
+
+namespace {
+
+ParamSpec required(ParamSpec p) {
+  p.default_value = nullptr;
+  return p;
+}
+
+}  // namespace
+
+std::vector<TypeInfo> conditionKinds() {
+  const auto kind = [](std::string name, std::string doc, std::vector<ParamSpec> params) {
+    return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = std::move(params)};
+  };
+  std::vector<ParamSpec> sensor = {param::string("sensor", Json(), "the sensor group read")};
+  for (const auto& stat : kStatistics) {
+    ParamSpec p =
+        param::number(stat, 0.0, 0.0, 1.0, "threshold of the statistic, strict (give exactly one)");
+    p.default_value = nullptr;
+    p.optional = true;
+    sensor.push_back(std::move(p));
+  }
+  ParamSpec channel = param::integer("channel", -1, -1, 1000000, "only this channel; -1 any");
+  return {
+      kind("received", "a message with this payload is in this tick's inbox",
+           {param::string("received", Json(), "the payload"), channel}),
+      kind("sent", "this robot has sent the payload before (in an earlier action)",
+           {param::string("sent", Json(), "the payload")}),
+      kind("sensor",
+           "a statistic of the group's normalised values is above / below a level: max, mean, "
+           "left (max over y > 0 sensors), right (max over y < 0)",
+           sensor),
+      kind("in_state_for_s", "the state machine has been in its state for at least this long",
+           {required(param::number("in_state_for_s", 0.0, 0.0,
+                                   std::numeric_limits<double>::infinity(),
+                                   "time in the current state, s"))}),
+      kind("flag", "the flag is set", {param::string("flag", Json(), "the flag's name")}),
+      kind("all", "every condition of the array holds",
+           {param::json("all", Json(), Json::object(), "a non-empty array of conditions")}),
+      kind("any", "some condition of the array holds",
+           {param::json("any", Json(), Json::object(), "a non-empty array of conditions")}),
+      kind("not", "the condition does not hold",
+           {param::json("not", Json(), Json::object(), "a condition")}),
+  };
+}
+
+std::vector<TypeInfo> actionKinds() {
+  const auto kind = [](std::string name, std::string doc, ParamSpec param) {
+    return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = {std::move(param)}};
+  };
+  // (in this order on a transition or a "while" rule: send, set, clear)
+  return {kind("send", "sends messages (first of the three actions)",
+               param::json("send", Json(), Json::object(),
+                           "a payload, {\"payload\": p, \"channel\": n} (channel 1 by "
+                           "default), or an array of them")),
+          kind("set", "sets flags (after send)",
+               param::json("set", Json(), Json::object(), "a flag name or an array of them")),
+          kind("clear", "clears flags (after set)",
+               param::json("clear", Json(), Json::object(), "a flag name or an array of them"))};
 }
 
 Json conditionSchema() {

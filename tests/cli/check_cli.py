@@ -138,7 +138,9 @@ def check_list(opts):
     expect(r.returncode == 0, "list failed")
     types = ["wiring", "fear", "aggression", "love", "explorer", "avoid_obstacles", "cruise",
              "wander", "subsumption", "weighted", "winner_take_all", "voting", "state_machine",
-             "mobbing", "motion", "arbitration", "proximity", "light", "ground"]
+             "mobbing", "motion", "arbitration", "proximity", "light", "ground",
+             "received", "sent", "sensor", "in_state_for_s", "flag", "all", "any", "not",
+             "send", "set", "clear"]
     for t in types:
         expect("\n  %s: " % t in r.stdout, "list lacks " + t)
     r = run([opts.vehicles, "list", "--json"])
@@ -151,6 +153,10 @@ def check_list(opts):
            "mobbing metric: %s" % listed["mobbing"])
     expect(listed["ground"]["kind"] == "sensor" and listed["proximity"]["kind"] == "sensor",
            "sensor kinds: %s" % listed["ground"])
+    expect(listed["received"]["kind"] == "condition" and listed["send"]["kind"] == "action",
+           "conditions and actions: %s %s" % (listed["received"], listed["send"]))
+    channel = [p for p in listed["received"]["params"] if p["name"] == "channel"]
+    expect(len(channel) == 1 and channel[0]["default"] == -1, "received: %s" % channel)
     elevation = [p for p in listed["proximity"]["params"] if p["name"] == "elevation_rad"]
     expect(len(elevation) == 1 and elevation[0]["default"] == 0.0, "proximity params: %s" % elevation)
 

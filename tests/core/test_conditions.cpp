@@ -112,3 +112,23 @@ TEST_CASE("condition errors point inside the condition", "[conditions]") {
   CHECK(pointerOf(R"({})") == "/when");
   CHECK(pointerOf(R"([])") == "/when");
 }
+
+TEST_CASE("the listed condition kinds are the parser's", "[conditions]") {
+  // Each listed kind is a key the parser takes: a bad argument is refused at the key, not as an
+  // unknown condition at the object.
+  for (const TypeInfo& kind : conditionKinds()) {
+    INFO(kind.name);
+    const Json bad = {{kind.name, Json::array({Json::array()})}};
+    try {
+      parseCondition(bad, JsonPointer("/c"));
+      FAIL("accepted");
+    } catch (const ConfigError& e) {
+      CHECK(e.pointer().starts_with("/c/" + kind.name));
+    }
+  }
+  CHECK(conditionKinds().size() == 8);
+  for (const TypeInfo& action : actionKinds()) {
+    const Actions a = parseActions(Json{{action.name, "x"}}, JsonPointer());
+    CHECK_FALSE(a.empty());
+  }
+}

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "vehicles/core/arbiter.h"
+#include "vehicles/core/registry.h"
 
 namespace vehicles {
 
@@ -51,6 +52,11 @@ struct Actions {
 // "send" is a payload string, {"payload": ..., "channel": n}, or an array of those; "set" and
 // "clear" are a flag name or an array of them.
 Actions parseActions(const nlohmann::json& object, const nlohmann::json::json_pointer& where);
+
+// The condition kinds and the actions described as types are (for `vehicles list`): each key
+// a condition may hold or an action is, with its arguments as parameters.
+std::vector<TypeInfo> conditionKinds();
+std::vector<TypeInfo> actionKinds();
 
 // JSON Schema (draft-07) fragments: the condition grammar and the action keys' properties.
 nlohmann::json conditionSchema();
