@@ -119,11 +119,12 @@ std::string nonEmptyString(const Json& v, const JsonPointer& where, const std::s
 }
 
 int readChannel(const Json& v, const JsonPointer& where) {
-  if (!v.is_number_integer() || v.get<long long>() < -1 || v.get<long long>() > 1000000) {
+  try {
+    return static_cast<int>(readInteger(v, where, -1, 1000000));
+  } catch (const ConfigError&) {
     throw ConfigError("", where.to_string(), "a channel number (an integer >= -1; -1 is any)",
                       describe(v));
   }
-  return v.get<int>();
 }
 
 std::vector<Symbol> readNames(const Json& v, const JsonPointer& where) {

@@ -83,12 +83,21 @@ std::string rangeText(double min, double max) {
   return "";
 }
 
+// Whether a JSON number is an integer as JSON Schema counts one (draft 6 on): an integer
+// literal, or a number with no fractional part (3.0), exactly representable.
+bool integral(const Json& value) {
+  if (value.is_number_integer()) return true;
+  if (!value.is_number_float()) return false;
+  const double v = value.get<double>();
+  return std::isfinite(v) && std::floor(v) == v && std::abs(v) <= 9007199254740992.0;
+}
+
 // Checks one number: finite and in range. `what` is "a number" or "an integer".
 void checkNumber(const Json& value, const JsonPointer& where, double min, double max,
                  bool integer) {
   const std::string what = integer ? "an integer" : "a finite number";
   const std::string expected = what + rangeText(min, max);
-  if (integer ? !value.is_number_integer() : !value.is_number()) {
+  if (integer ? !integral(value) : !value.is_number()) {
     throw ConfigError("", where.to_string(), expected, describe(value));
   }
   const double v = value.get<double>();
@@ -228,6 +237,23 @@ void requireObject(const Json& value, const JsonPointer& where, const std::strin
 double readNumber(const Json& value, const JsonPointer& where, double min, double max) {
   checkNumber(value, where, min, max, false);
   return value.get<double>();
+}
+
+long long readInteger(const Json& value, const JsonPointer& where, long long min, long long max) {
+  const std::string expected =
+      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (!integral(value)) throw ConfigError("", where.to_string(), expected, describe(value));
+  // (exact for integer literals, which a double would round beyond 2^53)
+  const bool below = value.is_number_unsigned()  ? false
+                     : value.is_number_integer() ? value.get<long long>() < min
+                                                 : value.get<double>() < static_cast<double>(min);
+  const bool above = value.is_number_unsigned()
+                         ? value.get<unsigned long long>() > static_cast<unsigned long long>(max)
+                     : value.is_number_integer() ? value.get<long long>() > max
+                                                 : value.get<double>() > static_cast<double>(max);
+  if (below || above) throw ConfigError("", where.to_string(), expected, describe(value));
+  return value.is_number_float() ? static_cast<long long>(value.get<double>())
+                                 : value.get<long long>();
 }
 
 std::string readString(const Json& value, const JsonPointer& where, const std::string& what) {

@@ -28,20 +28,7 @@ std::string resolve(const std::string& base_file, const std::string& path) {
 long long readInteger(const Json& object, const JsonPointer& at, const char* key, long long def,
                       long long min, long long max) {
   auto it = object.find(key);
-  if (it == object.end()) return def;
-  if (!it->is_number_integer() &&
-      !(it->is_number_float() && std::floor(it->get<double>()) == it->get<double>())) {
-    throw ConfigError("", (at / key).to_string(),
-                      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
-                      vehicles::describe(*it));
-  }
-  const double v = it->get<double>();
-  if (v < static_cast<double>(min) || v > static_cast<double>(max)) {
-    throw ConfigError("", (at / key).to_string(),
-                      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
-                      vehicles::describe(*it));
-  }
-  return static_cast<long long>(v);
+  return it == object.end() ? def : vehicles::readInteger(*it, at / key, min, max);
 }
 
 std::vector<std::string> stringList(const Json& object, const JsonPointer& at, const char* key) {

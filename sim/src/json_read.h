@@ -41,13 +41,7 @@ inline bool boolean(const Json& object, const JsonPointer& where, const char* ke
 inline long long integer(const Json& object, const JsonPointer& where, const char* key,
                          long long def, long long min, long long max) {
   auto it = object.find(key);
-  if (it == object.end()) return def;
-  if (!it->is_number_integer() || it->get<long long>() < min || it->get<long long>() > max) {
-    throw ConfigError("", (where / key).to_string(),
-                      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
-                      describe(*it));
-  }
-  return it->get<long long>();
+  return it == object.end() ? def : readInteger(*it, where / key, min, max);
 }
 
 inline std::string string(const Json& object, const JsonPointer& where, const char* key,

@@ -344,6 +344,52 @@ def check_level_errors(opts):
             expect(not os.path.exists(out), "%s %s wrote its folder" % (option, value))
 
 
+def check_integers(opts):
+    """Every reader takes an integer as JSON Schema does: 3 and 3.0, not 3.5, so that the readers
+    and the schema agree (the experiment reader took 3.0, the scenario reader refused it)."""
+    v = validator(opts)
+    epuck = os.path.join(opts.source, "configs", "robots", "epuck.json")
+    vehicle = os.path.join(opts.source, "configs", "vehicles", "fear_avoid.json")
+    scenario = {"arena": {"width_m": 1, "height_m": 1}, "robot": epuck, "vehicle": vehicle}
+    wander = {"controller": {"behaviors": {"w": {"type": "wander"}}, "arbiter": "w"}}
+    machine = {"controller": {"behaviors": {"w": {"type": "wander"}}, "arbiter": {
+        "type": "state_machine", "initial": "a", "states": {"a": {"arbiter": "w"}},
+        "transitions": [{"from": "a", "to": "a", "when": {"received": "x", "channel": 2}}]}}}
+    with open(os.path.join(opts.source, "configs", "mobbing", "experiment.json")) as f:
+        experiment = json.load(f)
+    experiment["scenario"] = os.path.join(opts.source, "configs", "mobbing", "world.json")
+    def at(doc, path, value):
+        doc = json.loads(json.dumps(doc))
+        target = doc
+        for key in path[:-1]:
+            target = target[key]
+        target[path[-1]] = value
+        return doc
+    cases = [("scenario generate/robots", scenario, ["generate"], {"robots": 3}),
+             ("scenario threads", scenario, ["threads"], 2),
+             ("behaviour seed", wander, ["controller", "behaviors", "w", "seed"], 3),
+             ("condition channel", machine, ["controller", "arbiter", "transitions", 0, "when",
+                                             "channel"], 2),
+             ("experiment worlds", experiment, ["worlds", "count"], 2)]
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "doc.json")
+        for name, doc, key, value in cases:
+            for given, ok in ((value, True), (json.loads(json.dumps(value).replace("3", "3.0")
+                                                         .replace("2", "2.0")), True),
+                              (json.loads(json.dumps(value).replace("3", "3.5")
+                                          .replace("2", "2.5")), False)):
+                written = at(doc, key, given)
+                with open(path, "w") as f:
+                    json.dump(written, f)
+                r = run([opts.vehicles, "validate", path], timeout=300)
+                expect((r.returncode == 0) == ok, "%s = %s: reader %s: %s" % (
+                    name, json.dumps(given), "refuses" if r.returncode else "accepts", r.stderr))
+                if not ok:
+                    expect("an integer" in r.stderr or "a channel number" in r.stderr, r.stderr)
+                expect(v.is_valid(written) == ok, "%s = %s: the schema %s it" % (
+                    name, json.dumps(given), "accepts" if ok else "refuses"))
+
+
 def check_misspelt(opts):
     """A misspelt command or option is a usage error (exit 2) with the nearest match, and never
     starts anything; a word near nothing gets the list of commands or the command's help."""

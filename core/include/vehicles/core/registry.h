@@ -173,6 +173,10 @@ void requireObject(const Json& value, const JsonPointer& where, const std::strin
 // Reads a finite number in [min, max]; ConfigError otherwise.
 double readNumber(const Json& value, const JsonPointer& where, double min, double max);
 
+// Reads an integer in [min, max] (max >= 0): an integer literal, or a number with no fractional
+// part such as 3.0, as JSON Schema's "integer" allows; ConfigError otherwise.
+long long readInteger(const Json& value, const JsonPointer& where, long long min, long long max);
+
 // Reads a string; ConfigError otherwise.
 std::string readString(const Json& value, const JsonPointer& where, const std::string& what);
 
