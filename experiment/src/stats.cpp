@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "vehicles/core/errors.h"
+#include "vehicles/core/registry.h"
 
 namespace vehicles::experiment {
 
@@ -364,15 +365,13 @@ std::vector<ExpandedContrast> expandContrasts(const std::vector<ContrastSpec>& s
 using Json = nlohmann::json;
 using Pointer = nlohmann::json::json_pointer;
 
+// The core's unknown-key check, its error said in the spec's file.
 void rejectUnknown(const Json& object, const std::string& file, const Pointer& where,
                    const std::vector<std::string>& allowed, const std::string& what) {
-  for (const auto& item : object.items()) {
-    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
-    const std::string close = closestMatch(item.key(), allowed);
-    throw ConfigError(file, (where / item.key()).to_string(),
-                      "one of the keys of " + what + ": " + joinNames(allowed),
-                      "the unknown key \"" + item.key() + "\"" +
-                          (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+  try {
+    rejectUnknownKeys(object, where, allowed, what);
+  } catch (const ConfigError& e) {
+    throw e.inFile(file);
   }
 }
 
