@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -63,6 +64,44 @@ struct CommandLine::Values {
   AnalyzeOptions analyze_options;
   PlotOptions plot_options;
 };
+
+namespace {
+
+// Each command's examples, one per line, for its --help.
+const std::map<std::string, std::string> kExamples = {
+    {"validate",
+     "  vehicles validate configs/vehicles/fear_avoid.json configs/mobbing/world.json\n"
+     "  vehicles validate configs/vehicles/fear_avoid.json --robot configs/robots/epuck.json"},
+    {"list", "  vehicles list\n  vehicles list --json"},
+    {"schema", "  vehicles schema > schema/vehicles.schema.json"},
+    {"decide",
+     "  vehicles decide configs/mobbing/controller.json --percepts "
+     "configs/percepts/mobbing_demo.json"},
+    {"run",
+     "  vehicles run configs/examples/braitenberg_2b.json --duration 10\n"
+     "  vehicles run configs/mobbing/world.json --events events.jsonl --profile"},
+    {"view",
+     "  vehicles view configs/mobbing/world.json --out mobbing.html\n"
+     "  vehicles view configs/mobbing/experiment.json --run 4 --out run4.html"},
+    {"snapshot",
+     "  vehicles snapshot configs/mobbing/experiment.json --run 4 --at 25 --trail-from 15 --out "
+     "m.svg"},
+    {"sweep",
+     "  vehicles sweep configs/mobbing/experiment.json --jobs 2\n"
+     "  vehicles sweep configs/mobbing/experiment.json --out part0 --shard 0/4"},
+    {"compare",
+     "  vehicles compare configs/compare/seeker_arbiters.json --jobs 2\n"
+     "  vehicles compare EXPERIMENT.json --factor arbiter --baseline subsumption"},
+    {"merge", "  vehicles merge configs/mobbing/experiment.json --out all part0 part1 part2 part3"},
+    {"analyze",
+     "  vehicles analyze results/mobbing/runs.csv --spec configs/mobbing/experiment.json\n"
+     "  vehicles analyze runs.csv --dv participation --within range,group_size --subject world"},
+    {"plot",
+     "  vehicles plot runs.csv --out figures --measure participation --x range --lines "
+     "group_size"},
+};
+
+}  // namespace
 
 CommandLine::~CommandLine() = default;
 
@@ -327,6 +366,13 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   plot->callback([this, v] {
     action_ = [v] { return vehicles::cli::plot(v->plot_options, std::cout, std::cerr); };
   });
+  // Every command's --help ends with examples, run from the repository's root (a check runs
+  // the quick ones).
+  for (CLI::App* sub : app.get_subcommands({})) {
+    if (auto it = kExamples.find(sub->get_name()); it != kExamples.end()) {
+      sub->footer("\nExamples:\n" + it->second);
+    }
+  }
 }
 
 std::string CommandLine::misspelling(int argc, const char* const* argv) const {

@@ -5,7 +5,7 @@ set(check ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py
     --vehicles $<TARGET_FILE:vehicles_cli> --source ${PROJECT_SOURCE_DIR}
     --malformed $<TARGET_FILE:dump_malformed>)
 foreach(name validate_configs validate_errors list decide decide_errors run_options run_profile
-        misspelt validate_robot level_errors warnings integers outputs_distinct
+        misspelt validate_robot level_errors warnings integers help_examples outputs_distinct
         outputs_special inputs_special
         schema_valid schema_accepts_configs schema_rejects_malformed schema_committed readme_types
         sweep sweep_killed)

@@ -390,6 +390,33 @@ def check_integers(opts):
                     name, json.dumps(given), "accepts" if ok else "refuses"))
 
 
+def check_help_examples(opts):
+    """Every command's --help ends with examples; the files they name exist, and the quick ones
+    that write nothing run as shown, from the repository's root."""
+    r = run([opts.vehicles, "--help"])
+    commands = [line.split()[0] for line in r.stdout.split("Subcommands:")[1].splitlines()
+                if line.startswith("  ") and line.split()]
+    expect(len(commands) >= 12, "commands: %s" % commands)
+    quick = {"validate", "list", "decide"}
+    for command in commands:
+        r = run([opts.vehicles, command, "--help"])
+        expect(r.returncode == 0 and "\nExamples:\n" in r.stdout, command + " --help: no examples")
+        examples = [line.strip() for line in r.stdout.split("\nExamples:\n")[1].splitlines()
+                    if line.strip().startswith("vehicles ")]
+        expect(examples, command + ": no example lines")
+        for example in examples:
+            words = example.split()
+            expect(words[1] == command, "%s: an example of another command: %s" % (command,
+                                                                                  example))
+            for word in words:
+                if word.startswith("configs/"):
+                    expect(os.path.exists(os.path.join(opts.source, word)),
+                           "%s: %s names a missing file" % (command, word))
+            if command in quick or example.endswith("braitenberg_2b.json --duration 10"):
+                done = run([opts.vehicles] + words[1:], cwd=opts.source, timeout=120)
+                expect(done.returncode == 0, "%s failed: %s" % (example, done.stderr))
+
+
 def check_misspelt(opts):
     """A misspelt command or option is a usage error (exit 2) with the nearest match, and never
     starts anything; a word near nothing gets the list of commands or the command's help."""
