@@ -1,0 +1,146 @@
+// The outputs an experiment document declares: the summary's measures, the comparison of a
+// factor's levels and the analyses, each checked against the metrics and factors.
+#include <algorithm>
+
+#include "experiment_reading.h"
+#include "vehicles/core/errors.h"
+#include "vehicles/experiment/stats.h"
+
+namespace vehicles::experiment::detail {
+
+namespace {
+
+std::vector<std::string> stringList(const Json& object, const JsonPointer& at, const char* key) {
+  std::vector<std::string> out;
+  auto it = object.find(key);
+  if (it == object.end()) return out;
+  if (!it->is_array())
+    throw ConfigError("", (at / key).to_string(), "an array of names", vehicles::describe(*it));
+  for (std::size_t i = 0; i < it->size(); ++i) {
+    out.push_back(readString((*it)[i], at / key / i, "a measure name"));
+  }
+  return out;
+}
+
+}  // namespace
+
+void readOutputs(Experiment& e, const Json& document, const std::string& file) {
+  // Summary (default: every categorical measure, and every other measure as numeric).
+  if (document.contains("summary")) {
+    const Json& s = document["summary"];
+    const JsonPointer at("/summary");
+    requireObject(s, at, "{\"categorical\": [...], \"numeric\": [...]}");
+    rejectUnknownKeys(s, at, {"categorical", "numeric", "doc"}, "a summary");
+    e.summary.categorical = stringList(s, at, "categorical");
+    e.summary.numeric = stringList(s, at, "numeric");
+    auto check = [&](const std::vector<std::string>& names, const char* key, bool categorical) {
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const MeasureSpec* spec = nullptr;
+        std::vector<std::string> known;
+        for (const auto& specs : e.metric_measures) {
+          for (const MeasureSpec& ms2 : specs) {
+            if (categorical == !ms2.categories.empty()) known.push_back(ms2.name);
+            if (ms2.name == names[i]) spec = &ms2;
+          }
+        }
+        if (!spec || categorical == spec->categories.empty()) {
+          throw ConfigError("", (at / key / i).to_string(),
+                            std::string(categorical ? "a categorical" : "a numeric") +
+                                " measure of the metrics: " + joinNames(known),
+                            "\"" + names[i] + "\"");
+        }
+      }
+    };
+    check(e.summary.categorical, "categorical", true);
+    check(e.summary.numeric, "numeric", false);
+  } else {
+    for (const auto& specs : e.metric_measures) {
+      for (const MeasureSpec& s : specs) {
+        (s.categories.empty() ? e.summary.numeric : e.summary.categorical).push_back(s.name);
+      }
+    }
+  }
+  if (document.contains("compare")) {
+    const Json& c = document["compare"];
+    const JsonPointer at("/compare");
+    requireObject(c, at, "{\"factor\", \"baseline\", \"measures\"}");
+    rejectUnknownKeys(c, at, {"factor", "baseline", "measures", "doc"}, "a comparison");
+    CompareSpec spec;
+    std::vector<std::string> names;
+    for (const Factor& f : e.factors) names.push_back(f.name);
+    if (!c.contains("factor")) {
+      throw ConfigError("", (at / "factor").to_string(),
+                        "the compared factor, one of: " + joinNames(names), "no such key");
+    }
+    spec.factor = readString(c["factor"], at / "factor", "a factor name");
+    const Factor* factor = nullptr;
+    for (const Factor& f : e.factors) {
+      if (f.name == spec.factor) factor = &f;
+    }
+    if (!factor) {
+      const std::string close = closestMatch(spec.factor, names);
+      throw ConfigError(
+          "", (at / "factor").to_string(), "one of the factors: " + joinNames(names),
+          "\"" + spec.factor + "\"" + (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+    }
+    std::vector<std::string> labels;
+    for (const Level& l : factor->levels) labels.push_back(l.label);
+    spec.baseline = c.contains("baseline")
+                        ? readString(c["baseline"], at / "baseline", "a level label")
+                        : labels.front();
+    if (std::find(labels.begin(), labels.end(), spec.baseline) == labels.end()) {
+      const std::string close = closestMatch(spec.baseline, labels);
+      throw ConfigError("", (at / "baseline").to_string(),
+                        "one of the levels of " + spec.factor + ": " + joinNames(labels),
+                        "\"" + spec.baseline + "\"" +
+                            (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+    }
+    spec.measures = stringList(c, at, "measures");
+    if (!c.contains("measures")) {
+      for (const auto& specs : e.metric_measures) {
+        for (const MeasureSpec& m : specs) {
+          if (m.categories.empty()) spec.measures.push_back(m.name);
+        }
+      }
+    }
+    for (std::size_t i = 0; i < spec.measures.size(); ++i) {
+      const MeasureSpec* m = e.measure(spec.measures[i]);
+      if (!m || !m->categories.empty()) {
+        throw ConfigError("", (at / "measures" / i).to_string(), "a numeric measure of the metrics",
+                          "\"" + spec.measures[i] + "\"");
+      }
+    }
+    e.compare = spec;
+  }
+  if (document.contains("analysis")) {
+    e.analyses = anovaSpecsFromJson(document["analysis"], file, "/analysis");
+    const std::vector<std::string> all = runColumns(e);
+    const bool single = document["analysis"].is_object();
+    for (std::size_t i = 0; i < e.analyses.size(); ++i) {
+      const AnovaSpec& a = e.analyses[i];
+      const JsonPointer at = single ? JsonPointer("/analysis") : JsonPointer("/analysis") / i;
+      const MeasureSpec* dv = e.measure(a.dv);
+      if (!dv || !dv->categories.empty()) {
+        throw ConfigError("", (at / "dv").to_string(), "a numeric measure of the metrics",
+                          "\"" + a.dv + "\"");
+      }
+      auto isColumn = [&](const std::string& c) {
+        return std::find(all.begin(), all.end(), c) != all.end();
+      };
+      if (!isColumn(a.subject)) {
+        throw ConfigError("", (at / "subject").to_string(), "a column of runs.csv (e.g. world)",
+                          "\"" + a.subject + "\"");
+      }
+      for (std::size_t k = 0; k < a.within.size(); ++k) {
+        bool is_factor = a.within[k] == "replicate";
+        for (const Factor& f : e.factors) is_factor = is_factor || f.name == a.within[k];
+        if (!is_factor) {
+          throw ConfigError("", (at / "within" / k).to_string(),
+                            "a factor of the experiment (or replicate)", "\"" + a.within[k] + "\"");
+        }
+      }
+    }
+  }
+}
+
+}  // namespace vehicles::experiment::detail

@@ -1,0 +1,15 @@
+// The phases of reading an experiment document that live in files of their own (private to
+// vehicles::experiment; experiment_file.cpp runs them in order).
+#pragma once
+
+#include <string>
+
+#include "vehicles/experiment/experiment.h"
+
+namespace vehicles::experiment::detail {
+
+// The summary, the comparison and the analyses, checked against the metrics' measures and the
+// factors already read into e.
+void readOutputs(Experiment& e, const Json& document, const std::string& file);
+
+}  // namespace vehicles::experiment::detail
