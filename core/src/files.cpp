@@ -79,4 +79,10 @@ std::string readRegularFile(const std::string& path, std::uintmax_t limit_bytes,
   return buffer.str();
 }
 
+std::string resolvePath(const std::string& base_file, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(base_file).parent_path() / p;
+  return fs::absolute(p).lexically_normal().string();
+}
+
 }  // namespace vehicles

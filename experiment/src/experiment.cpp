@@ -7,35 +7,33 @@
 #include <filesystem>
 #include <set>
 
-#include "paths.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/core/random.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
 
 namespace vehicles::experiment {
 
-using detail::resolve;
-
 namespace {
 
 std::string expandVehicle(Json& vehicle, const std::string& base_file) {
   std::string vehicle_file = base_file;
   if (vehicle.is_string()) {
-    vehicle_file = resolve(base_file, vehicle.get<std::string>());
+    vehicle_file = resolvePath(base_file, vehicle.get<std::string>());
     vehicle = loadJsonFile(vehicle_file);
   }
   std::string model;
   if (vehicle.is_object() && vehicle.contains("robot") && vehicle["robot"].is_string()) {
-    model = resolve(vehicle_file, vehicle["robot"].get<std::string>());
+    model = resolvePath(vehicle_file, vehicle["robot"].get<std::string>());
     vehicle.erase("robot");
   }
   return model;
 }
 
 void expandModel(Json& robot, const std::string& base_file) {
-  if (robot.is_string()) robot = loadJsonFile(resolve(base_file, robot.get<std::string>()));
+  if (robot.is_string()) robot = loadJsonFile(resolvePath(base_file, robot.get<std::string>()));
 }
 
 }  // namespace

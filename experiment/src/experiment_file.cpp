@@ -8,15 +8,13 @@
 #include <set>
 
 #include "experiment_reading.h"
-#include "paths.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/sim/scenario.h"
 
 namespace vehicles::experiment {
-
-using detail::resolve;
 
 namespace {
 
@@ -112,8 +110,8 @@ void readTopLevel(Experiment& e, const Json& document, const std::string& file,
   if (!document.contains("scenario")) {
     throw ConfigError("", "/scenario", "the base scenario's file name", "no such key");
   }
-  e.scenario_file =
-      resolve(file, readString(document["scenario"], JsonPointer("/scenario"), "a scenario file"));
+  e.scenario_file = resolvePath(
+      file, readString(document["scenario"], JsonPointer("/scenario"), "a scenario file"));
   if (document.contains("duration_s")) {
     e.duration_s =
         readNumber(document["duration_s"], JsonPointer("/duration_s"), 0.0, sim::kMaxDuration_s);

@@ -8,8 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "paths.h"
+#include "referenced_documents.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/core/memory_reserve.h"
 #include "vehicles/sim/scenario.h"
 
@@ -24,7 +25,6 @@ std::string lampKey(const LampModel& l) {
 }  // namespace
 
 using detail::loadReferenced;
-using detail::resolve;
 
 MemoryEstimate estimateMemory(const World& world) {
   MemoryEstimate m;
@@ -120,7 +120,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       std::string named_in = scenario.file, named_at = spec.model_at;
       if (model_file.empty() && doc.is_object() && doc.contains("robot") &&
           doc["robot"].is_string()) {
-        model_file = resolve(vehicle_file, doc["robot"].get<std::string>());
+        model_file = resolvePath(vehicle_file, doc["robot"].get<std::string>());
         named_in = vehicle_file;
         named_at = (spec.vehicle.empty() ? spec.vehicle_at : std::string()) + "/robot";
       }

@@ -4,9 +4,10 @@
 
 #include <set>
 
-#include "paths.h"
+#include "referenced_documents.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
+#include "vehicles/core/files.h"
 #include "vehicles/core/script.h"
 #include "vehicles/sim/robot_model.h"
 #include "vehicles/sim/scenario.h"
@@ -78,7 +79,7 @@ std::string validateFile(const std::string& path, const Registry& registry,
       if (!model_file.empty()) {
         model_document = loadJsonFile(model_file);
       } else if (document.contains("robot") && document["robot"].is_string()) {
-        model_file = detail::resolve(path, document["robot"].get<std::string>());
+        model_file = resolvePath(path, document["robot"].get<std::string>());
         model_document = detail::loadReferenced(model_file, path, "/robot", "a robot model file");
       }
       if (!model_file.empty()) {

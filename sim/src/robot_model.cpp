@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "json_read.h"
-#include "paths.h"
 #include "vehicles/core/controller.h"
+#include "vehicles/core/files.h"
 #include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::sim {
@@ -206,7 +206,7 @@ Json withBase(const Json& document, const std::string& file, int depth,
     throw ConfigError("", "/base", "at most 8 robot models based on one another",
                       "a deeper chain (is it a cycle?)");
   }
-  const std::string path = detail::resolve(file, name);
+  const std::string path = resolvePath(file, name);
   Json base;
   try {
     base = loadJsonFile(path);

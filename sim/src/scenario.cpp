@@ -10,7 +10,7 @@
 
 #include "floor_json.h"
 #include "json_read.h"
-#include "paths.h"
+#include "vehicles/core/files.h"
 #include "vehicles/core/memory_reserve.h"
 #include "vehicles/core/random.h"
 
@@ -18,7 +18,6 @@ namespace vehicles::sim {
 
 namespace fs = std::filesystem;
 using detail::kInf;
-using detail::resolve;
 
 namespace {
 
@@ -76,7 +75,7 @@ void readModelRef(const Json& v, const JsonPointer& at, const std::string& file,
     spec.model_json = v;
     spec.model_at = at.to_string();
   } else if (v.is_string()) {
-    spec.model = resolve(file, v.get<std::string>());
+    spec.model = resolvePath(file, v.get<std::string>());
     spec.model_json = nullptr;
     spec.model_at = at.to_string();
   } else {
@@ -148,7 +147,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
     if (document.contains("vehicle")) {
       const Json& v = document["vehicle"];
       if (v.is_string()) {
-        base.vehicle = resolve(file, v.get<std::string>());
+        base.vehicle = resolvePath(file, v.get<std::string>());
         base.vehicle_at = "/vehicle";
       } else if (v.is_object()) {
         base.vehicle_json = v;
@@ -197,7 +196,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
             spec.vehicle_at = (at / "vehicle").to_string();
           } else {
             spec.vehicle =
-                resolve(file, readString(r["vehicle"], at / "vehicle", "a vehicle file"));
+                resolvePath(file, readString(r["vehicle"], at / "vehicle", "a vehicle file"));
             spec.vehicle_json = nullptr;
             spec.vehicle_at = (at / "vehicle").to_string();
           }

@@ -20,6 +20,10 @@ inline constexpr std::uintmax_t kMaxTableBytes = std::uintmax_t{4} << 30;
 std::string readRegularFile(const std::string& path, std::uintmax_t limit_bytes,
                             const std::string& what);
 
+// A path a document names, relative to the document's folder unless absolute; absolute and
+// normalised.
+std::string resolvePath(const std::string& base_file, const std::string& path);
+
 // Throws the same errors as readRegularFile, without reading the file (for readers that stream
 // it).
 void checkRegularFile(const std::string& path, std::uintmax_t limit_bytes, const std::string& what);

@@ -1,21 +1,13 @@
-// Paths in documents, and the documents they name (private to vehicles::sim).
+// Reading the documents a document names (private to vehicles::sim; their paths resolve with
+// core's resolvePath).
 #pragma once
 
-#include <filesystem>
 #include <string>
 
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 
 namespace vehicles::sim::detail {
-
-// A path a document names, relative to the document's folder unless absolute; absolute and
-// normalised.
-inline std::string resolve(const std::string& base_file, const std::string& path) {
-  std::filesystem::path p(path);
-  if (p.is_relative()) p = std::filesystem::path(base_file).parent_path() / p;
-  return std::filesystem::absolute(p).lexically_normal().string();
-}
 
 // Reads a file that a document names at `pointer`; when it cannot be read (missing, not a
 // regular file, too large), the error is the naming document's, at that key. (Errors inside the
