@@ -48,6 +48,7 @@ struct CommandLine::Values {
   std::vector<std::string> files;  // validate
   std::string validate_robot;      // validate --robot
   bool list_json = false, list_markdown = false;
+  std::string list_name;     // list NAME
   std::string file, script;  // decide
   bool decide_json = false;
   RunOptions run_options;
@@ -72,7 +73,7 @@ const std::map<std::string, std::string> kExamples = {
     {"validate",
      "  vehicles validate configs/vehicles/fear_avoid.json configs/mobbing/world.json\n"
      "  vehicles validate configs/vehicles/fear_avoid.json --robot configs/robots/epuck.json"},
-    {"list", "  vehicles list\n  vehicles list --json"},
+    {"list", "  vehicles list\n  vehicles list wander\n  vehicles list --json"},
     {"schema", "  vehicles schema > schema/vehicles.schema.json"},
     {"decide",
      "  vehicles decide configs/mobbing/controller.json --percepts "
@@ -133,6 +134,7 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   auto* list = app.add_subcommand("list",
                                   "every kind with its parameters: behaviours, arbiters, metrics, "
                                   "sensors, conditions, actions");
+  list->add_option("NAME", v->list_name, "only this kind (e.g. fear), with an example");
   auto* json_flag = list->add_flag("--json", v->list_json, "machine-readable output");
   list->add_flag("--markdown", v->list_markdown, "a Markdown table (the README's)")
       ->excludes(json_flag);
@@ -141,7 +143,7 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
       const ListFormat format = v->list_json
                                     ? ListFormat::Json
                                     : (v->list_markdown ? ListFormat::Markdown : ListFormat::Text);
-      return vehicles::cli::list(registry_, format, std::cout);
+      return vehicles::cli::list(registry_, format, std::cout, v->list_name, std::cerr);
     };
   });
 

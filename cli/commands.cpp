@@ -145,7 +145,32 @@ int validate(const Registry& registry, const std::vector<std::string>& files,
   return code;
 }
 
-int list(const Registry& registry, ListFormat format, std::ostream& out) {
+namespace {
+
+// An example node of a kind, with every parameter at its default (a required one as <name>):
+// {"type": ...} for types, {"kind": ...} for sensor kinds, the bare keys for conditions and
+// actions.
+std::string exampleNode(const TypeInfo& type, const std::string& kind) {
+  nlohmann::ordered_json node = nlohmann::ordered_json::object();  // (in the declared order)
+  if (kind == "sensor") {
+    node["kind"] = type.name;
+  } else if (kind != "condition" && kind != "action") {
+    node["type"] = type.name;
+  }
+  for (const ParamSpec& p : type.params) {
+    if (p.required()) {
+      node[p.name] = "<" + p.name + ">";
+    } else if (!p.default_value.is_null()) {
+      node[p.name] = p.default_value;
+    }
+  }
+  return node.dump();
+}
+
+}  // namespace
+
+int list(const Registry& registry, ListFormat format, std::ostream& out, const std::string& name,
+         std::ostream& err) {
   // Behaviours, arbiters, (from the experiment module) scenario metrics, (from the simulator)
   // sensor kinds, and the conditions and actions of state machines.
   struct Group {
@@ -187,6 +212,26 @@ int list(const Registry& registry, ListFormat format, std::ostream& out) {
     }
     for (const auto& m : specs) names.push_back(m.name);
     measures[name] = joinNames(names);
+  }
+  if (!name.empty()) {
+    std::vector<std::string> known;
+    bool found = false;
+    for (Group& g : groups) {
+      std::vector<const TypeInfo*> kept;
+      for (const TypeInfo* t : g.types) {
+        known.push_back(t->name);
+        if (t->name == name) kept.push_back(t);
+      }
+      found = found || !kept.empty();
+      g.types = kept;
+    }
+    if (!found) {
+      const std::string close = closestMatch(name, known);
+      err << "vehicles list: there is no kind \"" << name << "\""
+          << (close.empty() ? "" : " (did you mean \"" + close + "\"?)")
+          << "; vehicles list shows them all\n";
+      return 1;
+    }
   }
   if (format == ListFormat::Markdown) {
     out << "| type | kind | what it does | parameters (default) |\n|---|---|---|---|\n";
@@ -233,18 +278,26 @@ int list(const Registry& registry, ListFormat format, std::ostream& out) {
     out << all.dump(2) << "\n";
     return 0;
   }
+  bool first = true;
   for (std::size_t k = 0; k < groups.size(); ++k) {
-    out << (k ? "\n" : "") << groups[k].title << "\n";
+    if (!name.empty() && groups[k].types.empty()) continue;
+    out << (first ? "" : "\n") << groups[k].title << "\n";
+    first = false;
     for (const TypeInfo* type : groups[k].types) {
       out << fmt::format("\n  {}: {}\n", type->name, type->doc);
       for (const auto& p : type->params) {
         const std::string def =
             p.required() ? "required"
                          : (p.default_value.is_null() ? "optional" : "= " + p.default_value.dump());
-        out << fmt::format("    {:<22} {:<9} {:<18} {:<16} {}\n", p.name, typeName(p), def,
-                           rangeText(p), p.doc);
+        const bool typical = std::isfinite(p.typical_min) || std::isfinite(p.typical_max);
+        out << fmt::format(
+            "    {:<22} {:<9} {:<18} {:<16} {}{}\n", p.name, typeName(p), def, rangeText(p), p.doc,
+            typical ? fmt::format(" (typically {} to {})", p.typical_min, p.typical_max) : "");
       }
       if (k == 2) out << fmt::format("    measures: {}\n", measures[type->name]);
+      if (!name.empty()) {
+        out << "    example: " << exampleNode(*type, groups[k].kind) << "\n";
+      }
     }
   }
   return 0;

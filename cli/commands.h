@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <exception>
 #include <iosfwd>
+#include <iostream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -45,7 +46,10 @@ std::string sameFileConflict(const std::vector<NamedPath>& outputs,
 int validate(const Registry& registry, const std::vector<std::string>& files,
              const std::string& robot_model, std::ostream& out, std::ostream& err);
 enum class ListFormat { Text, Json, Markdown };
-int list(const Registry& registry, ListFormat format, std::ostream& out);
+// Every kind, or only the one named (with an example node); an unknown name is an error on err
+// with the nearest one (exit 1).
+int list(const Registry& registry, ListFormat format, std::ostream& out,
+         const std::string& name = "", std::ostream& err = std::cerr);
 int schema(const Registry& registry, std::ostream& out);
 struct RunOptions {
   std::string scenario;

@@ -159,6 +159,27 @@ def check_list(opts):
     expect(len(channel) == 1 and channel[0]["default"] == -1, "received: %s" % channel)
     elevation = [p for p in listed["proximity"]["params"] if p["name"] == "elevation_rad"]
     expect(len(elevation) == 1 and elevation[0]["default"] == 0.0, "proximity params: %s" % elevation)
+    # One kind, with an example node that is valid as written (every behaviour's and arbiter's
+    # whose parameters all have defaults).
+    for name, entry in listed.items():
+        r = run([opts.vehicles, "list", name])
+        expect(r.returncode == 0 and ("\n  %s: " % name) in r.stdout and
+               r.stdout.count("\n  ") == 1 + len(entry["params"]) + 1
+               + (1 if entry["kind"] == "metric" else 0), "list %s: %s" % (name, r.stdout))
+        example = json.loads(r.stdout.split("example: ")[1].splitlines()[0])
+        if entry["kind"] == "behavior" and not any(p["required"] for p in entry["params"]):
+            with tempfile.TemporaryDirectory() as d:
+                path = os.path.join(d, "v.json")
+                with open(path, "w") as f:
+                    json.dump({"behaviors": {"x": example}, "arbiter": "x"}, f)
+                v = run([opts.vehicles, "validate", path])
+                expect(v.returncode == 0, "list %s: its example: %s" % (name, v.stderr))
+    r = run([opts.vehicles, "list", "wander"])
+    expect("(typically 0.5 to 60)" in r.stdout and '"type":"wander","speed":0.4' in r.stdout,
+           r.stdout)
+    r = run([opts.vehicles, "list", "recieved"])
+    expect(r.returncode == 1 and 'there is no kind "recieved" (did you mean "received"?)'
+           in r.stderr, r.stderr)
 
 
 def check_decide(opts):
