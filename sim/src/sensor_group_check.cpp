@@ -6,22 +6,34 @@
 
 namespace vehicles::sim {
 
+std::optional<Controller::GroupReader> missingSensorGroup(const Controller& controller,
+                                                          const RobotModel& model) {
+  for (Controller::GroupReader& r : controller.groupReaders()) {
+    if (!model.group(r.group)) return std::move(r);
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> groupNames(const RobotModel& model) {
+  std::vector<std::string> names;
+  for (const auto& g : model.groups) names.push_back(g.name);
+  return names;
+}
+
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
                        const std::string& file, const std::string& prefix,
                        const std::string& used_by) {
-  std::vector<std::string> have;
-  for (const auto& g : model.groups) have.push_back(g.name);
-  for (const Controller::GroupReader& r : controller.groupReaders()) {
-    if (model.group(r.group)) continue;
-    const std::string close = closestMatch(r.group, have);
-    throw ConfigError(
-        file, prefix + r.pointer,
-        "a sensor group of robot model \"" + model.name + "\" (" +
-            (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) + ")",
-        "the group \"" + r.group + "\"" +
-            (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") +
-            ", read by \"" + r.node + "\"" + (used_by.empty() ? "" : "; used by " + used_by));
-  }
+  const auto r = missingSensorGroup(controller, model);
+  if (!r) return;
+  const std::vector<std::string> have = groupNames(model);
+  const std::string close = closestMatch(r->group, have);
+  throw ConfigError(
+      file, prefix + r->pointer,
+      "a sensor group of robot model \"" + model.name + "\" (" +
+          (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) + ")",
+      "the group \"" + r->group + "\"" +
+          (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") + ", read by \"" +
+          r->node + "\"" + (used_by.empty() ? "" : "; used by " + used_by));
 }
 
 }  // namespace vehicles::sim

@@ -138,15 +138,13 @@ int World::addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controll
                                   "\" has no sensor type (SensorGroupModel::type)");
     }
   }
-  // The controller must read only groups the model has.
-  for (const auto& name : controller.sensorGroups()) {
-    if (!model->group(name)) {
-      std::vector<std::string> have;
-      for (const auto& g : model->groups) have.push_back(g.name);
-      throw std::invalid_argument(
-          "the controller reads sensor group \"" + name + "\", which robot model \"" + model->name +
-          "\" lacks (it has: " + (have.empty() ? std::string("none") : joinNames(have)) + ")");
-    }
+  // The controller must read only groups the model has (buildWorld says so first, at the
+  // mistake in the vehicle file: checkSensorGroups).
+  if (const auto r = missingSensorGroup(controller, *model)) {
+    const std::vector<std::string> have = groupNames(*model);
+    throw std::invalid_argument("the controller reads sensor group \"" + r->group +
+                                "\", which robot model \"" + model->name + "\" lacks (it has: " +
+                                (have.empty() ? std::string("none") : joinNames(have)) + ")");
   }
   // The robot's per-sensor values in the world's store, a run starting on a cache line, in the
   // model's group order (value, raw and the poses of each group in turn).

@@ -160,6 +160,12 @@ RobotModel robotModelFromJson(const Json& document, const std::string& file);
 // type.
 Json robotModelSchema();
 
+// The first sensor group the controller reads and the model lacks (its reader), if any.
+std::optional<Controller::GroupReader> missingSensorGroup(const Controller& controller,
+                                                          const RobotModel& model);
+// The names of the model's sensor groups, in its order.
+std::vector<std::string> groupNames(const RobotModel& model);
+
 // Checks that a controller reads only sensor groups the model has. On the first group it lacks,
 // throws ConfigError in the controller's file at the pointer where the group is named (prefix +
 // Controller::groupReaders' pointer), naming the reading node, the model's groups and the
