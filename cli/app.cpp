@@ -378,12 +378,12 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
 }
 
 std::string CommandLine::misspelling(int argc, const char* const* argv) const {
-  std::vector<std::string> commands;
-  for (const CLI::App* sub : app_.get_subcommands({})) commands.push_back(sub->get_name());
   if (argc < 2) return "";
   const std::string first = argv[1];
+  std::vector<std::string> commands;
   const CLI::App* command = nullptr;
   for (const CLI::App* sub : app_.get_subcommands({})) {
+    commands.push_back(sub->get_name());
     if (sub->get_name() == first) command = sub;
   }
   if (!command) {

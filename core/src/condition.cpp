@@ -269,8 +269,10 @@ Actions parseActions(const Json& object, const JsonPointer& where) {
 
 namespace {
 
-ParamSpec required(ParamSpec p) {
+// The parameter without its default: required, or (optional) one that may be left out.
+ParamSpec withoutDefault(ParamSpec p, bool optional) {
   p.default_value = nullptr;
+  p.optional = optional;
   return p;
 }
 
@@ -282,11 +284,9 @@ std::vector<TypeInfo> conditionKinds() {
   };
   std::vector<ParamSpec> sensor = {param::string("sensor", Json(), "the sensor group read")};
   for (const auto& stat : kStatistics) {
-    ParamSpec p =
-        param::number(stat, 0.0, 0.0, 1.0, "threshold of the statistic, strict (give exactly one)");
-    p.default_value = nullptr;
-    p.optional = true;
-    sensor.push_back(std::move(p));
+    sensor.push_back(withoutDefault(
+        param::number(stat, 0.0, 0.0, 1.0, "threshold of the statistic, strict (give exactly one)"),
+        true));
   }
   ParamSpec channel = param::integer("channel", -1, -1, 1000000, "only this channel; -1 any");
   return {
@@ -299,9 +299,10 @@ std::vector<TypeInfo> conditionKinds() {
            "left (max over y > 0 sensors), right (max over y < 0)",
            sensor),
       kind("in_state_for_s", "the state machine has been in its state for at least this long",
-           {required(param::number("in_state_for_s", 0.0, 0.0,
-                                   std::numeric_limits<double>::infinity(),
-                                   "time in the current state, s"))}),
+           {withoutDefault(
+               param::number("in_state_for_s", 0.0, 0.0, std::numeric_limits<double>::infinity(),
+                             "time in the current state, s"),
+               false)}),
       kind("flag", "the flag is set", {param::string("flag", Json(), "the flag's name")}),
       kind("all", "every condition of the array holds",
            {param::json("all", Json(), Json::object(), "a non-empty array of conditions")}),

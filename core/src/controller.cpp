@@ -21,16 +21,6 @@ namespace {
 // where the small ones keep all their parameters and state.
 constexpr std::size_t kObjectBytes = 128;
 
-// The contribution with the largest share (first on ties), null when none has a share; the
-// behaviour Arbitration::winner names.
-const Contribution* largestShare(const std::vector<Contribution>& contributions) {
-  const Contribution* best = nullptr;
-  for (const auto& c : contributions) {
-    if (c.weight > 0.0 && (!best || c.weight > best->weight)) best = &c;
-  }
-  return best;
-}
-
 const std::string kNoName;
 
 }  // namespace
@@ -173,8 +163,7 @@ void Controller::step(const Percept& percept, Decision& out) {
   out.activation = active ? result.proposal.activation : 0.0;
   out.command = active ? clamped(result.proposal.command) : WheelCommand{};
   out.contributions.assign(result.contributions.begin(), result.contributions.end());
-  const Contribution* winner = active ? largestShare(out.contributions) : nullptr;
-  out.winner = winner ? winner->behavior : kNoNode;
+  out.winner = active ? result.winner() : kNoNode;
   if (!active) {
     for (auto& c : out.contributions) c.weight = 0.0;
   }
@@ -222,10 +211,9 @@ std::string Controller::state() const {
 }
 
 std::vector<std::string> Controller::sensorGroups() const {
-  std::set<std::string> groups;
+  std::set<std::string> groups;  // (each node's, as it said when built: see groupReaders)
   for (const auto& node : impl_->nodes) {
-    const auto g = node.behavior ? node.behavior->sensorGroups() : node.arbiter->sensorGroups();
-    groups.insert(g.begin(), g.end());
+    for (const auto& [group, pointer] : node.group_pointers) groups.insert(group);
   }
   return {groups.begin(), groups.end()};
 }
@@ -252,8 +240,7 @@ const std::string& Controller::nodeName(NodeId node) const {
 }
 
 const std::string& Controller::stateName(NodeId machine, std::size_t state) const {
-  if (machine >= impl_->nodes.size()) return kNoName;
-  const auto& states = impl_->nodes[machine].states;
+  const auto& states = stateNames(machine);
   return state < states.size() ? states[state] : kNoName;
 }
 
