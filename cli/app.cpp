@@ -47,7 +47,7 @@ constexpr std::uint64_t kMaxJobs = 4096;  // sweep --jobs
 struct CommandLine::Values {
   std::vector<std::string> files;  // validate
   std::string validate_robot;      // validate --robot
-  bool list_json = false, list_markdown = false;
+  bool list_json = false, list_markdown = false, list_reference = false;
   std::string list_name;     // list NAME
   std::string file, script;  // decide
   bool decide_json = false;
@@ -73,7 +73,9 @@ const std::map<std::string, std::string> kExamples = {
     {"validate",
      "  vehicles validate configs/vehicles/fear_avoid.json configs/mobbing/world.json\n"
      "  vehicles validate configs/vehicles/fear_avoid.json --robot configs/robots/epuck.json"},
-    {"list", "  vehicles list\n  vehicles list wander\n  vehicles list --json"},
+    {"list",
+     "  vehicles list\n  vehicles list wander\n  vehicles list --json\n  vehicles list "
+     "--reference"},
     {"schema", "  vehicles schema > schema/vehicles.schema.json"},
     {"decide",
      "  vehicles decide configs/mobbing/controller.json --percepts "
@@ -136,13 +138,19 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
                                   "sensors, conditions, actions");
   list->add_option("NAME", v->list_name, "only this kind (e.g. fear), with an example");
   auto* json_flag = list->add_flag("--json", v->list_json, "machine-readable output");
-  list->add_flag("--markdown", v->list_markdown, "a Markdown table (the README's)")
-      ->excludes(json_flag);
+  auto* markdown_flag =
+      list->add_flag("--markdown", v->list_markdown, "a Markdown table of every kind")
+          ->excludes(json_flag);
+  list->add_flag("--reference", v->list_reference,
+                 "the whole of docs/reference.md (Markdown: every kind with its parameters)")
+      ->excludes(json_flag)
+      ->excludes(markdown_flag);
   list->callback([this, v] {
     action_ = [this, v] {
-      const ListFormat format = v->list_json
-                                    ? ListFormat::Json
-                                    : (v->list_markdown ? ListFormat::Markdown : ListFormat::Text);
+      const ListFormat format = v->list_json        ? ListFormat::Json
+                                : v->list_markdown  ? ListFormat::Markdown
+                                : v->list_reference ? ListFormat::Reference
+                                                    : ListFormat::Text;
       return vehicles::cli::list(registry_, format, std::cout, v->list_name, std::cerr);
     };
   });

@@ -8,12 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <new>
 #include <ostream>
 #include <set>
 
-#include "vehicles/core/condition.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
@@ -24,7 +22,6 @@
 #include "vehicles/sim/documents.h"
 #include "vehicles/sim/observers.h"
 #include "vehicles/sim/scenario.h"
-#include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::cli {
 
@@ -89,40 +86,6 @@ std::string sameFileConflict(const std::vector<NamedPath>& outputs,
   return {};
 }
 
-namespace {
-
-std::string typeName(const ParamSpec& p) {
-  switch (p.type) {
-    case ParamType::Number:
-      return "number";
-    case ParamType::Integer:
-      return "integer";
-    case ParamType::Boolean:
-      return "boolean";
-    case ParamType::String:
-      return "string";
-    case ParamType::Enum:
-      return "enum";
-    case ParamType::NumberList:
-      return "number[]";
-    case ParamType::Matrix:
-      return "matrix";
-    case ParamType::Json:
-      return "json";
-  }
-  return "?";
-}
-
-std::string rangeText(const ParamSpec& p) {
-  if (p.type == ParamType::Enum) return joinNames(p.choices);
-  const bool lo = std::isfinite(p.min), hi = std::isfinite(p.max);
-  if (!lo && !hi) return "";
-  return fmt::format("[{}, {}]", lo ? fmt::format("{}", p.min) : "-inf",
-                     hi ? fmt::format("{}", p.max) : "inf");
-}
-
-}  // namespace
-
 int validate(const Registry& registry, const std::vector<std::string>& files,
              const std::string& robot_model, std::ostream& out, std::ostream& err) {
   int code = 0;
@@ -143,164 +106,6 @@ int validate(const Registry& registry, const std::vector<std::string>& files,
     }
   }
   return code;
-}
-
-namespace {
-
-// An example node of a kind, with every parameter at its default (a required one as <name>):
-// {"type": ...} for types, {"kind": ...} for sensor kinds, the bare keys for conditions and
-// actions.
-std::string exampleNode(const TypeInfo& type, const std::string& kind) {
-  nlohmann::ordered_json node = nlohmann::ordered_json::object();  // (in the declared order)
-  if (kind == "sensor") {
-    node["kind"] = type.name;
-  } else if (kind != "condition" && kind != "action") {
-    node["type"] = type.name;
-  }
-  for (const ParamSpec& p : type.params) {
-    if (p.required()) {
-      node[p.name] = "<" + p.name + ">";
-    } else if (!p.default_value.is_null()) {
-      node[p.name] = p.default_value;
-    }
-  }
-  return node.dump();
-}
-
-}  // namespace
-
-int list(const Registry& registry, ListFormat format, std::ostream& out, const std::string& name,
-         std::ostream& err) {
-  // Behaviours, arbiters, (from the experiment module) scenario metrics, (from the simulator)
-  // sensor kinds, and the conditions and actions of state machines.
-  struct Group {
-    const char* kind;   // JSON / Markdown kind
-    const char* title;  // text heading
-    std::vector<const TypeInfo*> types;
-  };
-  std::vector<Group> groups = {
-      {"behavior", "Behaviours", {}},
-      {"arbiter", "Arbiters", {}},
-      {"metric", "Metrics (experiment files)", {}},
-      {"sensor", "Sensor kinds (robot-model files)", {}},
-      {"condition", "Conditions (state-machine transitions and rules)", {}},
-      {"action", "Actions (state-machine transitions and rules)", {}}};
-  const std::vector<TypeInfo> conditions = conditionKinds();
-  const std::vector<TypeInfo> actions = actionKinds();
-  for (const TypeInfo& t : conditions) groups[4].types.push_back(&t);
-  for (const TypeInfo& t : actions) groups[5].types.push_back(&t);
-  // Sensor kinds declare their parameters as types do (the keys of a group besides the common
-  // ones: kind, doc, noise, lookup_table, sensors).
-  std::vector<TypeInfo> sensor_kinds;
-  sensor_kinds.reserve(sim::sensorTypes().types().size());
-  for (const auto& [name, type] : sim::sensorTypes().types()) {
-    sensor_kinds.push_back({.name = name, .doc = type.doc, .params = type.params});
-    groups[3].types.push_back(&sensor_kinds.back());
-  }
-  for (const auto& [name, type] : registry.types()) {
-    groups[type.kind == NodeKind::Behavior ? 0 : 1].types.push_back(&type);
-  }
-  std::map<std::string, std::string> measures;  // metric -> its measures (fixed ones)
-  for (const auto& [name, metric] : experiment::builtinMetrics().types()) {
-    groups[2].types.push_back(&metric.info);
-    std::vector<std::string> names;
-    std::vector<experiment::MeasureSpec> specs = metric.measures;
-    if (metric.measures_for) {
-      // Measures that depend on parameters: shown for a behaviour named <b>.
-      const Json node = {{"type", name}, {"behaviors", {"<b>"}}};
-      specs = metric.measuresFor(experiment::builtinMetrics().validate(node, JsonPointer()));
-    }
-    for (const auto& m : specs) names.push_back(m.name);
-    measures[name] = joinNames(names);
-  }
-  if (!name.empty()) {
-    std::vector<std::string> known;
-    bool found = false;
-    for (Group& g : groups) {
-      std::vector<const TypeInfo*> kept;
-      for (const TypeInfo* t : g.types) {
-        known.push_back(t->name);
-        if (t->name == name) kept.push_back(t);
-      }
-      found = found || !kept.empty();
-      g.types = kept;
-    }
-    if (!found) {
-      const std::string close = closestMatch(name, known);
-      err << "vehicles list: there is no kind \"" << name << "\""
-          << (close.empty() ? "" : " (did you mean \"" + close + "\"?)")
-          << "; vehicles list shows them all\n";
-      return 1;
-    }
-  }
-  if (format == ListFormat::Markdown) {
-    out << "| type | kind | what it does | parameters (default) |\n|---|---|---|---|\n";
-    for (const Group& g : groups) {
-      for (const TypeInfo* type : g.types) {
-        std::string params;
-        for (const auto& p : type->params) {
-          params += (params.empty() ? "" : ", ") + ("`" + p.name) +
-                    (p.required()                ? " (required)`"
-                     : p.default_value.is_null() ? " (optional)`"
-                     : p.type == ParamType::Json ? "`"
-                                                 : " = " + p.default_value.dump() + "`");
-        }
-        const std::string kind = std::string(g.kind) == "behavior" ? "behaviour" : g.kind;
-        out << fmt::format("| `{}` | {} | {} | {} |\n", type->name, kind, type->doc, params);
-      }
-    }
-    return 0;
-  }
-  if (format == ListFormat::Json) {
-    Json all = Json::array();
-    for (const Group& g : groups) {
-      for (const TypeInfo* type : g.types) {
-        Json params = Json::array();
-        for (const auto& p : type->params) {
-          Json entry = {{"name", p.name},
-                        {"type", typeName(p)},
-                        {"doc", p.doc},
-                        {"required", p.required()},
-                        {"default", p.default_value}};
-          if (std::isfinite(p.min)) entry["min"] = p.min;
-          if (std::isfinite(p.max)) entry["max"] = p.max;
-          if (!p.choices.empty()) entry["choices"] = p.choices;
-          params.push_back(entry);
-        }
-        Json entry = {
-            {"type", type->name}, {"kind", g.kind}, {"doc", type->doc}, {"params", params}};
-        if (measures.count(type->name) && std::string(g.kind) == "metric") {
-          entry["measures"] = measures[type->name];
-        }
-        all.push_back(entry);
-      }
-    }
-    out << all.dump(2) << "\n";
-    return 0;
-  }
-  bool first = true;
-  for (std::size_t k = 0; k < groups.size(); ++k) {
-    if (!name.empty() && groups[k].types.empty()) continue;
-    out << (first ? "" : "\n") << groups[k].title << "\n";
-    first = false;
-    for (const TypeInfo* type : groups[k].types) {
-      out << fmt::format("\n  {}: {}\n", type->name, type->doc);
-      for (const auto& p : type->params) {
-        const std::string def =
-            p.required() ? "required"
-                         : (p.default_value.is_null() ? "optional" : "= " + p.default_value.dump());
-        const bool typical = std::isfinite(p.typical_min) || std::isfinite(p.typical_max);
-        out << fmt::format(
-            "    {:<22} {:<9} {:<18} {:<16} {}{}\n", p.name, typeName(p), def, rangeText(p), p.doc,
-            typical ? fmt::format(" (typically {} to {})", p.typical_min, p.typical_max) : "");
-      }
-      if (k == 2) out << fmt::format("    measures: {}\n", measures[type->name]);
-      if (!name.empty()) {
-        out << "    example: " << exampleNode(*type, groups[k].kind) << "\n";
-      }
-    }
-  }
-  return 0;
 }
 
 int schema(const Registry& registry, std::ostream& out) {

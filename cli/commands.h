@@ -45,9 +45,9 @@ std::string sameFileConflict(const std::vector<NamedPath>& outputs,
 // Checks every file (a vehicle also against robot_model, when given; see sim::validateFile).
 int validate(const Registry& registry, const std::vector<std::string>& files,
              const std::string& robot_model, std::ostream& out, std::ostream& err);
-enum class ListFormat { Text, Json, Markdown };
+enum class ListFormat { Text, Json, Markdown, Reference };
 // Every kind, or only the one named (with an example node); an unknown name is an error on err
-// with the nearest one (exit 1).
+// with the nearest one (exit 1). Reference: the whole of docs/reference.md (see cli/list.cpp).
 int list(const Registry& registry, ListFormat format, std::ostream& out,
          const std::string& name = "", std::ostream& err = std::cerr);
 int schema(const Registry& registry, std::ostream& out);
