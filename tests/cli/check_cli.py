@@ -707,16 +707,142 @@ def check_schema_committed(opts):
            "schema/vehicles.schema.json is stale: regenerate with `vehicles schema > %s`" % path)
 
 
-def check_readme_types(opts):
-    r = run([opts.vehicles, "list", "--markdown"])
-    expect(r.returncode == 0, "list --markdown failed")
-    with open(os.path.join(opts.source, "README.md")) as text:
-        readme = text.read()
-    begin, end = "<!-- types:begin -->\n", "<!-- types:end -->"
-    expect(begin in readme and end in readme, "README lacks the types markers")
-    table = readme.split(begin, 1)[1].split(end, 1)[0]
-    expect(table == r.stdout, "README's type table is stale: replace it with "
-           "`vehicles list --markdown`")
+def check_reference(opts):
+    """docs/reference.md is what `vehicles list --reference` prints, byte for byte, and names
+    every kind `vehicles list` lists."""
+    r = run([opts.vehicles, "list", "--reference"])
+    expect(r.returncode == 0, "list --reference failed: " + r.stderr)
+    path = os.path.join(opts.source, "docs", "reference.md")
+    with open(path, newline="") as text:
+        committed = text.read()
+    expect(committed == r.stdout, "docs/reference.md is stale: regenerate it with "
+           "`vehicles list --reference > docs/reference.md`")
+    listed = json.loads(run([opts.vehicles, "list", "--json"]).stdout)
+    for kind in listed:
+        expect("\n### `%s`\n" % kind["type"] in committed, "reference.md lacks " + kind["type"])
+
+
+def markdown_files(source):
+    return [os.path.join(source, "README.md")] + sorted(
+        glob.glob(os.path.join(source, "docs", "*.md")))
+
+
+def prose(text):
+    """The text of a Markdown document without its fenced code blocks and inline code spans
+    (where brackets and parentheses are not links)."""
+    text = re.sub(r"^(```|~~~).*?^\1[^\n]*$", "", text, flags=re.S | re.M)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+def heading_anchors(text):
+    """The anchors GitHub gives a document's headings: lower case, punctuation dropped, spaces
+    as hyphens, a repeated one numbered (-1, -2, ...)."""
+    anchors, seen = set(), {}
+    for line in re.sub(r"^(```|~~~).*?^\1[^\n]*$", "", text, flags=re.S | re.M).splitlines():
+        m = re.match(r"^#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if not m:
+            continue
+        anchor = re.sub(r"[^\w\- ]", "", m.group(1).lower()).replace(" ", "-")
+        n = seen.get(anchor, 0)
+        seen[anchor] = n + 1
+        anchors.add(anchor if n == 0 else "%s-%d" % (anchor, n))
+    for m in re.finditer(r'<a\s+(?:name|id)="([^"]+)"', text):
+        anchors.add(m.group(1))
+    return anchors
+
+
+def check_docs_links(opts):
+    """Every relative link and image of README.md and docs/*.md names a file of the repository
+    (and an anchor of it that exists); no document points outside the repository."""
+    source = os.path.realpath(opts.source)
+    problems = []
+    for path in markdown_files(source):
+        name = os.path.relpath(path, source)
+        with open(path) as f:
+            text = f.read()
+        for m in re.finditer(r"(?<![\w/])(\.\./)*shared/|\bDESIGN\.md\b", text):
+            problems.append("%s names %s, outside the repository" % (name, m.group(0)))
+        body = prose(text)
+        targets = re.findall(r"!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)", body)
+        targets += re.findall(r"^\s*\[[^\]]+\]:\s*(\S+)", body, flags=re.M)
+        targets += re.findall(r'(?:src|href)="([^"]+)"', body)
+        for target in targets:
+            if re.match(r"^[a-z][a-z0-9+.-]*:", target):  # http:, https:, mailto:
+                continue
+            file, _, anchor = target.partition("#")
+            linked = os.path.realpath(os.path.join(os.path.dirname(path), file)) if file else path
+            if not (linked == source or linked.startswith(source + os.sep)):
+                problems.append("%s: %s is outside the repository" % (name, target))
+            elif not os.path.exists(linked):
+                problems.append("%s: %s does not exist" % (name, target))
+            elif anchor and linked.endswith(".md"):
+                with open(linked) as f:
+                    if anchor not in heading_anchors(f.read()):
+                        problems.append("%s: %s has no heading with the anchor #%s" %
+                                        (name, os.path.relpath(linked, source), anchor))
+    expect(not problems, "broken links:\n  " + "\n  ".join(problems))
+
+
+README_MAX_LINES = 220  # outside the collapsed block of the main job's output
+
+
+def check_readme_claims(opts):
+    """What the README says is true: the two set-up commands near the top, the main job's
+    output block, its length, the default of --out, and the options of every command it shows."""
+    with open(os.path.join(opts.source, "README.md")) as f:
+        readme = f.read()
+    lines = readme.splitlines()
+    top = "\n".join(lines[:40])
+    for command in ("bash scripts/bootstrap run", "bash scripts/bootstrap test"):
+        expect("```sh\n%s\n```" % command in top, "README: %s is not near the top" % command)
+    block = re.search(r"^<details>.*?<!-- run:begin -->.*?<!-- run:end -->.*?^</details>\n",
+                      readme, flags=re.S | re.M)
+    expect(block, "README: no collapsed block with the run:begin / run:end markers")
+    rest = len(lines) - block.group(0).count("\n")
+    expect(rest <= README_MAX_LINES, "README: %d lines besides the main job's output, more "
+           "than %d: move the detail to docs/" % (rest, README_MAX_LINES))
+    # --out: the README's default is the one --help states and the one sweep uses.
+    claim = re.search(r"Without `--out`, `vehicles sweep` and `vehicles compare` write to "
+                      r"`results/NAME`, NAME the experiment file's name without `\.json`",
+                      readme.replace("\n", " "))
+    expect(claim, "README: the sentence stating --out's default is gone (update this check)")
+    for command in ("sweep", "compare"):
+        helptext = run([opts.vehicles, command, "--help"]).stdout
+        out = [line for line in helptext.splitlines() if line.strip().startswith("--out")]
+        expect(out and "default results/" in out[0], "%s --help: --out: %s" % (command, out))
+    helptext = run([opts.vehicles, "run", "--help"]).stdout
+    expect("--out" not in helptext, "run --help has an --out: say its default in the README")
+    with tempfile.TemporaryDirectory() as d:
+        experiment = small_experiment(opts, d, worlds=1, duration=1)
+        r = run([opts.vehicles, "sweep", experiment, "--quiet"], cwd=d)
+        expect(r.returncode == 0, "sweep without --out: " + r.stderr)
+        expect(os.path.exists(os.path.join(d, "results", "small", "runs.csv")),
+               "sweep small.json without --out did not write results/small: %s" % os.listdir(d))
+    # Every `vehicles SUB ... --option` in the README's code blocks: SUB exists, and --help
+    # lists each option.
+    top = run([opts.vehicles, "--help"]).stdout.split("Subcommands:")[-1]
+    subcommands = set(re.findall(r"^  (\w+)\s", top, flags=re.M))
+    helps = {}
+    blocks = re.findall(r"^```([a-z]*)\n(.*?)^```", readme, flags=re.S | re.M)
+    for block in [body for language, body in blocks if language in ("", "sh", "console")]:
+        for line in block.replace("\\\n", " ").splitlines():
+            line = re.sub(r"^\$ ", "", line.strip()).split("#")[0]
+            for command in line.split("&&"):
+                words = command.split()
+                if len(words) < 2 or words[0] != "vehicles":
+                    continue
+                sub = words[1]
+                expect(sub in subcommands, "README: vehicles %s: no such command" % sub)
+                if sub not in helps:
+                    r = run([opts.vehicles, sub, "--help"])
+                    expect(r.returncode == 0, "README: vehicles %s: no such command" % sub)
+                    helps[sub] = r.stdout
+                for word in words[2:]:
+                    option = word.strip("[]").split("=")[0]
+                    if option.startswith("--"):
+                        expect(option in helps[sub], "README: vehicles %s has no option %s" %
+                               (sub, option))
+    expect(helps, "README: no vehicles command in its code blocks")
 
 
 def small_experiment(opts, directory, worlds=2, duration=10):
