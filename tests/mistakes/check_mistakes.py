@@ -15,6 +15,29 @@ given to the JSON Schema (`vehicles schema`, Draft 7), whose verdict must be the
 A case with "known_failing" is reported as XFAIL when it fails and makes the test fail when it
 passes (remove the marker then). Exits 0 when every other case passes. Needs the standard library
 and jsonschema (Debian's python3-jsonschema).
+
+case.json:
+    title           the mistake, as a newcomer makes it
+    kind            vehicle, robot model, scenario, experiment, analysis spec, percept script,
+                    cross-document or command line
+    command         the arguments after `vehicles`, run in the case's copy; {out} is a path there
+                    that does not exist yet, {source} the repository
+    exit            the exit code
+    error           what the error line must say (or a list of them, each on its own line):
+                      file, pointer     where the mistake is written ("" is the document root)
+                      expected, found   substrings of "expected ..." and of "found ..."
+                      suggestion        the word of "(did you mean "x"?)", when there is one
+                      included_from     [[file, pointer], ...]: the lines after the error line,
+                                        "  included from FILE at POINTER", innermost first
+                      warning           instead of expected and found: a "warning: ..." line
+                                        that holds this
+                    or, for a mistake on the command line, "option" (the word the line must
+                    name) with expected, found, suggestion or "message" (a substring)
+    document        the file that holds the mistake, when not error.file
+    schema_rejects  whether the JSON Schema alone must reject that document (true or false), or
+                    null when the mistake is in no document
+    writes_nothing  optional: {out} must not exist afterwards
+    known_failing   optional: why the case fails today
 """
 import argparse
 import glob
