@@ -19,6 +19,7 @@ endfunction()
 vehicles_test(test_core
   SOURCES core/test_random.cpp core/test_registry.cpp core/test_controller.cpp
           core/test_conditions.cpp core/test_malformed.cpp core/test_files.cpp
+          core/test_params.cpp
   LIBS vehicles::builtins)
 vehicles_test(test_behaviors SOURCES behaviors/test_behaviors.cpp LIBS vehicles::behaviors)
 vehicles_test(test_arbiters

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
+#include <stdexcept>
 
 namespace vehicles {
 
@@ -54,8 +56,73 @@ ConfigError::ConfigError(std::string file, std::string pointer, std::string expe
       expected_(std::move(expected)),
       found_(std::move(found)) {}
 
+ConfigError ConfigError::all(std::vector<ConfigError> errors) {
+  if (errors.empty()) throw std::logic_error("ConfigError::all of no errors");
+  std::vector<ConfigError> flat;  // (each error's own "more" joins the list)
+  std::size_t omitted = 0;
+  for (ConfigError& e : errors) {
+    std::vector<ConfigError> more = std::move(e.more_);
+    omitted += e.omitted_;
+    e.more_.clear();
+    e.omitted_ = 0;
+    e.refreshMessage();
+    flat.push_back(std::move(e));
+    for (ConfigError& m : more) flat.push_back(std::move(m));
+  }
+  if (flat.size() > kShown) {
+    omitted += flat.size() - kShown;
+    flat.erase(flat.begin() + kShown, flat.end());
+  }
+  ConfigError first = std::move(flat.front());
+  first.more_.assign(std::make_move_iterator(flat.begin() + 1),
+                     std::make_move_iterator(flat.end()));
+  first.omitted_ = omitted;
+  first.refreshMessage();
+  return first;
+}
+
+void ConfigError::refreshMessage() {
+  std::string text = formatMessage(file_, pointer_, expected_, found_);
+  for (const Inclusion& i : chain_) {
+    text += "\n  included from " + (i.file.empty() ? std::string("<inline>") : shortened(i.file)) +
+            " at " + (i.pointer.empty() ? std::string("the document root") : shortened(i.pointer));
+  }
+  for (const ConfigError& m : more_) text += std::string("\n") + m.what();
+  if (omitted_ > 0) {
+    text += "\n... and " + std::to_string(omitted_) + " more error" + (omitted_ == 1 ? "" : "s") +
+            " (the first " + std::to_string(1 + more_.size()) + " are shown)";
+  }
+  static_cast<std::runtime_error&>(*this) = std::runtime_error(text);
+}
+
 ConfigError ConfigError::inFile(const std::string& file) const {
-  return ConfigError(file, pointer_, expected_, found_);
+  ConfigError e = *this;
+  e.file_ = file;
+  for (ConfigError& m : e.more_) {
+    if (m.file_.empty()) {
+      m.file_ = file;
+      m.refreshMessage();
+    }
+  }
+  e.refreshMessage();
+  return e;
+}
+
+ConfigError ConfigError::includedFrom(const std::string& file, const std::string& pointer) const {
+  ConfigError e = *this;
+  e.chain_.push_back({file, pointer});
+  for (ConfigError& m : e.more_) {
+    m.chain_.push_back({file, pointer});
+    m.refreshMessage();
+  }
+  e.refreshMessage();
+  return e;
+}
+
+void ErrorList::add(ConfigError error) { errors_.push_back(std::move(error)); }
+
+void ErrorList::throwIfAny() const {
+  if (!errors_.empty()) throw ConfigError::all(errors_);
 }
 
 std::string describe(const nlohmann::json& value) {

@@ -10,257 +10,6 @@
 
 namespace vehicles {
 
-namespace param {
-ParamSpec number(std::string name, double def, double min, double max, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Number,
-          .default_value = def,
-          .min = min,
-          .max = max,
-          .doc = std::move(doc)};
-}
-ParamSpec integer(std::string name, long long def, double min, double max, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Integer,
-          .default_value = def,
-          .min = min,
-          .max = max,
-          .doc = std::move(doc)};
-}
-ParamSpec boolean(std::string name, bool def, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Boolean,
-          .default_value = def,
-          .doc = std::move(doc)};
-}
-ParamSpec string(std::string name, Json def, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::String,
-          .default_value = std::move(def),
-          .doc = std::move(doc)};
-}
-ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices,
-                 std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Enum,
-          .default_value = std::move(def),
-          .choices = std::move(choices),
-          .doc = std::move(doc)};
-}
-ParamSpec numbers(std::string name, Json def, double min, double max, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::NumberList,
-          .default_value = std::move(def),
-          .min = min,
-          .max = max,
-          .doc = std::move(doc)};
-}
-ParamSpec matrix(std::string name, std::size_t rows, double min, double max, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Matrix,
-          .optional = true,
-          .min = min,
-          .max = max,
-          .rows = rows,
-          .doc = std::move(doc)};
-}
-ParamSpec json(std::string name, Json def, Json schema, std::string doc) {
-  return {.name = std::move(name),
-          .type = ParamType::Json,
-          .default_value = std::move(def),
-          .doc = std::move(doc),
-          .schema = std::move(schema)};
-}
-}  // namespace param
-
-namespace {
-
-std::string rangeText(double min, double max) {
-  const bool has_min = std::isfinite(min), has_max = std::isfinite(max);
-  if (has_min && has_max) return fmt::format(" in [{}, {}]", min, max);
-  if (has_min) return fmt::format(" >= {}", min);
-  if (has_max) return fmt::format(" <= {}", max);
-  return "";
-}
-
-// Whether a JSON number is an integer as JSON Schema counts one (draft 6 on): an integer
-// literal, or a number with no fractional part (3.0), exactly representable.
-bool integral(const Json& value) {
-  if (value.is_number_integer()) return true;
-  if (!value.is_number_float()) return false;
-  const double v = value.get<double>();
-  return std::isfinite(v) && std::floor(v) == v && std::abs(v) <= 9007199254740992.0;
-}
-
-// Checks one number: finite and in range. `what` is "a number" or "an integer".
-void checkNumber(const Json& value, const JsonPointer& where, double min, double max,
-                 bool integer) {
-  const std::string what = integer ? "an integer" : "a finite number";
-  const std::string expected = what + rangeText(min, max);
-  if (integer ? !integral(value) : !value.is_number()) {
-    throw ConfigError("", where.to_string(), expected, describe(value));
-  }
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) throw ConfigError("", where.to_string(), expected, "a non-finite number");
-  if (v < min || v > max) throw ConfigError("", where.to_string(), expected, describe(value));
-}
-
-void checkParam(const ParamSpec& spec, const Json& value, const JsonPointer& where) {
-  switch (spec.type) {
-    case ParamType::Number:
-      checkNumber(value, where, spec.min, spec.max, false);
-      break;
-    case ParamType::Integer:
-      checkNumber(value, where, spec.min, spec.max, true);
-      break;
-    case ParamType::Boolean:
-      if (!value.is_boolean()) {
-        throw ConfigError("", where.to_string(), "true or false", describe(value));
-      }
-      break;
-    case ParamType::String:
-      if (!value.is_string()) throw ConfigError("", where.to_string(), "a string", describe(value));
-      break;
-    case ParamType::Enum: {
-      const std::string expected = "one of " + joinNames(spec.choices);
-      if (!value.is_string()) throw ConfigError("", where.to_string(), expected, describe(value));
-      const auto s = value.get<std::string>();
-      if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
-        const std::string close = closestMatch(s, spec.choices);
-        throw ConfigError(
-            "", where.to_string(), expected,
-            describe(value) + (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
-      }
-      break;
-    }
-    case ParamType::NumberList:
-      if (!value.is_array()) {
-        throw ConfigError("", where.to_string(), "an array of numbers", describe(value));
-      }
-      for (std::size_t i = 0; i < value.size(); ++i) {
-        checkNumber(value[i], where / i, spec.min, spec.max, false);
-      }
-      break;
-    case ParamType::Matrix: {
-      const std::string expected = spec.rows
-                                       ? fmt::format("an array of {} rows of numbers", spec.rows)
-                                       : std::string("an array of rows of numbers");
-      if (!value.is_array() || (spec.rows && value.size() != spec.rows)) {
-        throw ConfigError("", where.to_string(), expected, describe(value));
-      }
-      for (std::size_t r = 0; r < value.size(); ++r) {
-        const Json& row = value[r];
-        if (!row.is_array() || row.empty()) {
-          throw ConfigError("", (where / r).to_string(), "a non-empty array of numbers",
-                            describe(row));
-        }
-        if (row.size() != value[0].size()) {
-          throw ConfigError("", (where / r).to_string(),
-                            fmt::format("a row of {} numbers like row 0", value[0].size()),
-                            describe(row));
-        }
-        for (std::size_t c = 0; c < row.size(); ++c) {
-          checkNumber(row[c], where / r / c, spec.min, spec.max, false);
-        }
-      }
-      break;
-    }
-    case ParamType::Json:
-      break;  // checked by the factory
-  }
-}
-
-}  // namespace
-
-Json paramSchema(const ParamSpec& spec) {
-  Json s;
-  auto bounds = [&](Json& target) {
-    if (std::isfinite(spec.min)) target["minimum"] = spec.min;
-    if (std::isfinite(spec.max)) target["maximum"] = spec.max;
-  };
-  switch (spec.type) {
-    case ParamType::Number:
-      s["type"] = "number";
-      bounds(s);
-      break;
-    case ParamType::Integer:
-      s["type"] = "integer";
-      bounds(s);
-      break;
-    case ParamType::Boolean:
-      s["type"] = "boolean";
-      break;
-    case ParamType::String:
-      s["type"] = "string";
-      break;
-    case ParamType::Enum:
-      s["enum"] = spec.choices;
-      break;
-    case ParamType::NumberList: {
-      Json item = {{"type", "number"}};
-      bounds(item);
-      s = {{"type", "array"}, {"items", item}};
-      break;
-    }
-    case ParamType::Matrix: {
-      Json item = {{"type", "number"}};
-      bounds(item);
-      s = {{"type", "array"}, {"items", {{"type", "array"}, {"minItems", 1}, {"items", item}}}};
-      if (spec.rows) s["minItems"] = s["maxItems"] = spec.rows;
-      break;
-    }
-    case ParamType::Json:
-      s = spec.schema;
-      break;
-  }
-  s["description"] = spec.doc;
-  if (!spec.default_value.is_null()) s["default"] = spec.default_value;
-  return s;
-}
-
-void rejectUnknownKeys(const Json& object, const JsonPointer& where,
-                       const std::vector<std::string>& allowed, const std::string& what) {
-  for (const auto& item : object.items()) {
-    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
-    const std::string close = closestMatch(item.key(), allowed);
-    throw ConfigError("", (where / item.key()).to_string(),
-                      "one of the keys of " + what + ": " + joinNames(allowed),
-                      "the unknown key \"" + item.key() + "\"" +
-                          (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
-  }
-}
-
-void requireObject(const Json& value, const JsonPointer& where, const std::string& what) {
-  if (!value.is_object()) throw ConfigError("", where.to_string(), what, describe(value));
-}
-
-double readNumber(const Json& value, const JsonPointer& where, double min, double max) {
-  checkNumber(value, where, min, max, false);
-  return value.get<double>();
-}
-
-long long readInteger(const Json& value, const JsonPointer& where, long long min, long long max) {
-  const std::string expected =
-      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
-  if (!integral(value)) throw ConfigError("", where.to_string(), expected, describe(value));
-  // (exact for integer literals, which a double would round beyond 2^53)
-  const bool below = value.is_number_unsigned()  ? false
-                     : value.is_number_integer() ? value.get<long long>() < min
-                                                 : value.get<double>() < static_cast<double>(min);
-  const bool above = value.is_number_unsigned()
-                         ? value.get<unsigned long long>() > static_cast<unsigned long long>(max)
-                     : value.is_number_integer() ? value.get<long long>() > max
-                                                 : value.get<double>() > static_cast<double>(max);
-  if (below || above) throw ConfigError("", where.to_string(), expected, describe(value));
-  return value.is_number_float() ? static_cast<long long>(value.get<double>())
-                                 : value.get<long long>();
-}
-
-std::string readString(const Json& value, const JsonPointer& where, const std::string& what) {
-  if (!value.is_string()) throw ConfigError("", where.to_string(), what, describe(value));
-  return value.get<std::string>();
-}
-
 // --- Params ---------------------------------------------------------------------------------
 
 Params::Params(const TypeInfo& type, Json values, JsonPointer where, std::string node_name)
@@ -359,29 +108,22 @@ Params Registry::validate(const Json& node, const JsonPointer& where,
 
 Params validateParams(const TypeInfo& type, const Json& node, const JsonPointer& where,
                       const std::string& node_name) {
-  const std::string& type_name = type.name;
-  std::vector<std::string> allowed = {std::string(kTypeKey), std::string(kDocKey)};
-  for (const auto& p : type.params) allowed.push_back(p.name);
-  rejectUnknownKeys(node, where, allowed, "\"" + type_name + "\"");
+  ErrorList errors;
+  checkFields(type.params, "\"" + type.name + "\"", node, where, errors,
+              {std::string(kTypeKey), std::string(kDocKey)});
   if (node.contains(kDocKey)) {
-    readString(node[std::string(kDocKey)], where / std::string(kDocKey), "a string");
+    checkValue(param::string("doc", nullptr, "free-text note"), node[std::string(kDocKey)],
+               where / std::string(kDocKey), errors);
   }
-
+  errors.throwIfAny();
   Json values = Json::object();
   for (const auto& spec : type.params) {
     auto it = node.find(spec.name);
-    if (it == node.end()) {
-      if (spec.required()) {
-        throw ConfigError("", (where / spec.name).to_string(),
-                          "the required parameter \"" + spec.name + "\" of \"" + type_name +
-                              "\" (" + spec.doc + ")",
-                          "no such key");
-      }
-      if (!spec.default_value.is_null()) values[spec.name] = spec.default_value;
-      continue;
+    if (it != node.end()) {
+      values[spec.name] = withDefaults(spec, *it);
+    } else if (!spec.default_value.is_null()) {
+      values[spec.name] = spec.default_value;
     }
-    checkParam(spec, *it, where / spec.name);
-    values[spec.name] = *it;
   }
   return Params(type, std::move(values), where, node_name);
 }

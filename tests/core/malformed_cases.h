@@ -181,7 +181,7 @@ inline constexpr MalformedCase kMalformedCases[] = {
   {"missing required parameter",
    R"({"behaviors": {"c": {"type": "cruise"}},
        "arbiter": {"type": "state_machine", "states": {"a": {"arbiter": "c"}}}})",
-   "/arbiter/initial", "the required parameter \"initial\"", true},
+   "/arbiter/initial", "the required key \"initial\"", true},
 };
 // clang-format on
 

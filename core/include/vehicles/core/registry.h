@@ -14,62 +14,9 @@
 
 #include "vehicles/core/arbiter.h"
 #include "vehicles/core/behavior.h"
+#include "vehicles/core/params.h"
 
 namespace vehicles {
-
-using Json = nlohmann::json;
-using JsonPointer = nlohmann::json::json_pointer;
-
-enum class ParamType {
-  Number,   // finite double within [min, max]
-  Integer,  // integer within [min, max]
-  Boolean,
-  String,      // any string
-  Enum,        // one of choices
-  NumberList,  // array of finite numbers, each within [min, max]
-  Matrix,      // array of `rows` arrays of finite numbers (rows == 0: any), each within [min, max]
-  Json,        // checked by the type's factory; `schema` gives its JSON Schema
-};
-
-struct ParamSpec {
-  std::string name;
-  ParamType type = ParamType::Number;
-  Json default_value;     // null with optional == false: the parameter is required
-  bool optional = false;  // may be absent with no default
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  std::vector<std::string> choices;  // Enum
-  std::size_t rows = 0;              // Matrix
-  std::string doc;                   // one line, with units
-  Json schema;                       // Json: the JSON Schema of the value
-  // Number: the range values usually fall in, inside [min, max]; a value outside it is allowed
-  // but warned about (typicalRangeWarnings), with typical_hint (e.g. "is it in milliseconds?").
-  double typical_min = -std::numeric_limits<double>::infinity();
-  double typical_max = std::numeric_limits<double>::infinity();
-  std::string typical_hint;
-
-  bool required() const { return default_value.is_null() && !optional; }
-  // The same parameter with a typical range.
-  ParamSpec typically(double lo, double hi, std::string hint = "") && {
-    typical_min = lo;
-    typical_max = hi;
-    typical_hint = std::move(hint);
-    return std::move(*this);
-  }
-};
-
-// Helpers to declare parameters tersely.
-namespace param {
-ParamSpec number(std::string name, double def, double min, double max, std::string doc);
-ParamSpec integer(std::string name, long long def, double min, double max, std::string doc);
-ParamSpec boolean(std::string name, bool def, std::string doc);
-ParamSpec string(std::string name, Json def, std::string doc);  // def null: required
-ParamSpec choice(std::string name, std::string def, std::vector<std::string> choices,
-                 std::string doc);
-ParamSpec numbers(std::string name, Json def, double min, double max, std::string doc);
-ParamSpec matrix(std::string name, std::size_t rows, double min, double max, std::string doc);
-ParamSpec json(std::string name, Json def, Json schema, std::string doc);  // def null: required
-}  // namespace param
 
 struct TypeInfo;
 
@@ -155,39 +102,9 @@ class Registry {
 Params validateParams(const TypeInfo& type, const Json& node, const JsonPointer& where,
                       const std::string& node_name);
 
-// The JSON Schema of one parameter (with its doc and default).
-Json paramSchema(const ParamSpec& spec);
-
 // Keys every node object may carry besides its parameters.
 inline constexpr std::string_view kTypeKey = "type";
 inline constexpr std::string_view kDocKey = "doc";
-
-// Throws ConfigError naming the first key of object (at where) not in allowed, with the closest
-// allowed key suggested. `what` names the object for the message ("a state", "a transition").
-void rejectUnknownKeys(const Json& object, const JsonPointer& where,
-                       const std::vector<std::string>& allowed, const std::string& what);
-
-// Checks that value is an object; ConfigError otherwise.
-void requireObject(const Json& value, const JsonPointer& where, const std::string& what);
-
-// Reads a finite number in [min, max]; ConfigError otherwise.
-double readNumber(const Json& value, const JsonPointer& where, double min, double max);
-
-// Reads an integer in [min, max] (max >= 0): an integer literal, or a number with no fractional
-// part such as 3.0, as JSON Schema's "integer" allows; ConfigError otherwise.
-long long readInteger(const Json& value, const JsonPointer& where, long long min, long long max);
-
-// Reads a string; ConfigError otherwise.
-std::string readString(const Json& value, const JsonPointer& where, const std::string& what);
-
-// A value that is allowed but unusual, said where it is written.
-struct ConfigWarning {
-  std::string file;
-  std::string pointer;
-  std::string message;
-  // "file: at pointer: warning: message"
-  std::string text() const;
-};
 
 // Warnings for the parameters of every node object (an object whose "type" is a registered
 // type) in document whose numbers lie outside their typical range.
