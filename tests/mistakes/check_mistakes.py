@@ -25,7 +25,8 @@ case.json:
     exit            the exit code
     error           what the error line must say (or a list of them, each on its own line):
                       file, pointer     where the mistake is written ("" is the document root)
-                      expected, found   substrings of "expected ..." and of "found ..."
+                      expected, found   substrings of "expected ..." and of "found ..." (or
+                                        lists of wordings that say the same, any one of them)
                       suggestion        the word of "(did you mean "x"?)", when there is one
                       included_from     [[file, pointer], ...]: the lines after the error line,
                                         "  included from FILE at POINTER", innermost first
@@ -103,6 +104,16 @@ def pointer_text(pointer):
     return "the document root" if pointer == "" else pointer
 
 
+def holds(text, wanted):
+    """Whether text holds the wanted substring (None: anything; a list: any one of them, for
+    wordings that say the same)."""
+    if wanted is None:
+        return True
+    if isinstance(wanted, list):
+        return any(w in text for w in wanted)
+    return wanted in text
+
+
 def says_expected_and_found(rest, expected, found):
     """Whether "expected E, found F" holds both substrings, each in its own part. The split
     between the two parts is tried at every ", found " (either part may itself hold commas)."""
@@ -112,7 +123,7 @@ def says_expected_and_found(rest, expected, found):
     splits = [m.start() for m in re.finditer(re.escape(", found "), body)]
     for at in splits:
         left, right = body[:at], body[at + len(", found "):]
-        if (expected is None or expected in left) and (found is None or found in right):
+        if holds(left, expected) and holds(right, found):
             return True
     return False
 
@@ -160,7 +171,7 @@ def check_located_error(error, lines, workdir):
     for i, line, rest in at_place:
         problem = None
         if "warning" in error:
-            if not rest.startswith("warning: ") or error["warning"] not in rest:
+            if not rest.startswith("warning: ") or not holds(rest, error["warning"]):
                 problem = ("warning", "not a warning saying %r" % error["warning"])
         elif not says_expected_and_found(rest, error.get("expected"), None):
             problem = ("expected", "not \"expected ...%s..., found ...\"" % error.get("expected"))
@@ -192,7 +203,7 @@ def check_option_error(error, lines):
     problems = []
     for line in named:
         problem = None
-        if "message" in error and error["message"] not in line:
+        if "message" in error and not holds(line, error["message"]):
             problem = ("message", "does not say %r" % error["message"])
         elif "expected" in error or "found" in error:
             rest = line[line.find("expected "):] if "expected " in line else ""
