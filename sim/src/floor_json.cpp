@@ -10,18 +10,20 @@ namespace vehicles::sim::detail {
 namespace {
 
 FloorPatch readPatch(const Json& v, const JsonPointer& at, const WorldDef& world) {
-  requireObject(v, at,
-                "a floor patch {x_m, y_m, size_x_m, size_y_m, yaw_rad, grey} or {x_m, y_m, "
-                "radius_m, grey}");
-  rejectUnknownKeys(v, at,
-                    {"x_m", "y_m", "yaw_rad", "size_x_m", "size_y_m", "radius_m", "grey", "doc"},
-                    "a floor patch");
+  // (keys, types and ranges are checked against floorSpec; what is left is the shape)
   FloorPatch p;
-  p.x_m = requiredNumber(v, at, "x_m", -world.width_m, 2 * world.width_m);
-  p.y_m = requiredNumber(v, at, "y_m", -world.height_m, 2 * world.height_m);
-  p.grey = requiredNumber(v, at, "grey", 0.0, 1.0);
-  const bool disc = v.contains("radius_m");
-  if (disc) {
+  p.x_m = v["x_m"].get<double>();
+  p.y_m = v["y_m"].get<double>();
+  p.grey = v["grey"].get<double>();
+  if (!(p.x_m >= -world.width_m && p.x_m <= 2 * world.width_m)) {
+    throw ConfigError("", (at / "x_m").to_string(), "a centre x in [-width, 2 width] of the arena",
+                      describe(v["x_m"]));
+  }
+  if (!(p.y_m >= -world.height_m && p.y_m <= 2 * world.height_m)) {
+    throw ConfigError("", (at / "y_m").to_string(),
+                      "a centre y in [-height, 2 height] of the arena", describe(v["y_m"]));
+  }
+  if (v.contains("radius_m")) {
     for (const char* key : {"size_x_m", "size_y_m", "yaw_rad"}) {
       if (v.contains(key)) {
         throw ConfigError("", (at / key).to_string(),
@@ -29,39 +31,52 @@ FloorPatch readPatch(const Json& v, const JsonPointer& at, const WorldDef& world
                           "both radius_m and " + std::string(key));
       }
     }
-    p.radius_m = requiredNumber(v, at, "radius_m", 1e-6, kInf);
+    p.radius_m = v["radius_m"].get<double>();
   } else {
-    if (!v.contains("size_x_m") && !v.contains("size_y_m")) {
-      throw ConfigError("", at.to_string(),
-                        "a patch's shape: radius_m (a disc) or size_x_m and size_y_m (a rectangle)",
-                        "neither");
+    if (!v.contains("size_x_m") || !v.contains("size_y_m")) {
+      throw ConfigError(
+          "", at.to_string(),
+          "a patch's shape: radius_m (a disc) or size_x_m and size_y_m (a rectangle)",
+          v.contains("size_x_m") || v.contains("size_y_m") ? "only one side" : "neither");
     }
-    p.size_x_m = requiredNumber(v, at, "size_x_m", 1e-6, kInf);
-    p.size_y_m = requiredNumber(v, at, "size_y_m", 1e-6, kInf);
-    p.yaw_rad = number(v, at, "yaw_rad", 0.0, -4 * std::numbers::pi, 4 * std::numbers::pi);
+    p.size_x_m = v["size_x_m"].get<double>();
+    p.size_y_m = v["size_y_m"].get<double>();
+    p.yaw_rad = v.value("yaw_rad", 0.0);
   }
-  if (v.contains("doc")) readString(v["doc"], at / "doc", "a string");
   return p;
 }
 
 }  // namespace
 
+ParamSpec floorSpec() {
+  const ParamSpec patch = param::object(
+      "", "a floor patch",
+      {param::number("x_m", 0, -kInf, kInf, "centre x, m").requiredKey(),
+       param::number("y_m", 0, -kInf, kInf, "centre y, m").requiredKey(),
+       param::number("size_x_m", 0, 1e-6, kInf, "a rectangle's length along its x, m")
+           .mayBeAbsent(),
+       param::number("size_y_m", 0, 1e-6, kInf, "a rectangle's length along its y, m")
+           .mayBeAbsent(),
+       param::number("yaw_rad", 0, -4 * std::numbers::pi, 4 * std::numbers::pi,
+                     "a rectangle's heading, rad")
+           .mayBeAbsent(),
+       param::number("radius_m", 0, 1e-6, kInf, "a disc's radius, m").mayBeAbsent(),
+       param::number("grey", 0, 0, 1, "its grey level (0 black to 1 white)").requiredKey()},
+      "a patch of another grey: a disc (radius_m) or a rectangle (size_x_m, size_y_m)");
+  return param::object("floor", "a floor",
+                       {param::number("grey", 1.0, 0, 1, "the floor's grey level"),
+                        param::array("patches", patch, "patches of other greys")},
+                       "the floor's grey level and patches of others, which ground sensors read");
+}
+
 Floor readFloor(const Json& v, const JsonPointer& at, const WorldDef& world) {
-  requireObject(v, at, "a floor object {grey, patches}");
-  rejectUnknownKeys(v, at, {"grey", "patches", "doc"}, "a floor");
   Floor f;
-  f.grey = number(v, at, "grey", 1.0, 0.0, 1.0);
+  f.grey = v["grey"].get<double>();
   if (v.contains("patches")) {
-    const Json& patches = v["patches"];
-    if (!patches.is_array()) {
-      throw ConfigError("", (at / "patches").to_string(), "an array of floor patches",
-                        describe(patches));
-    }
-    for (std::size_t i = 0; i < patches.size(); ++i) {
-      f.patches.push_back(readPatch(patches[i], at / "patches" / i, world));
+    for (std::size_t i = 0; i < v["patches"].size(); ++i) {
+      f.patches.push_back(readPatch(v["patches"][i], at / "patches" / i, world));
     }
   }
-  if (v.contains("doc")) readString(v["doc"], at / "doc", "a string");
   return f;
 }
 
@@ -79,38 +94,6 @@ Json floorToJson(const Floor& floor) {
     patches.push_back(j);
   }
   return {{"grey", floor.grey}, {"patches", patches}};
-}
-
-Json floorSchema() {
-  const Json number = {{"type", "number"}};
-  const Json positive = {{"type", "number"}, {"exclusiveMinimum", 0}};
-  const Json grey = {{"type", "number"}, {"minimum", 0}, {"maximum", 1}};
-  const Json doc = {{"type", "string"}};
-  const Json rectangle = {{"type", "object"},
-                          {"additionalProperties", false},
-                          {"required", {"x_m", "y_m", "size_x_m", "size_y_m", "grey"}},
-                          {"properties",
-                           {{"x_m", number},
-                            {"y_m", number},
-                            {"size_x_m", positive},
-                            {"size_y_m", positive},
-                            {"yaw_rad", number},
-                            {"grey", grey},
-                            {"doc", doc}}}};
-  const Json disc = {
-      {"type", "object"},
-      {"additionalProperties", false},
-      {"required", {"x_m", "y_m", "radius_m", "grey"}},
-      {"properties",
-       {{"x_m", number}, {"y_m", number}, {"radius_m", positive}, {"grey", grey}, {"doc", doc}}}};
-  return {
-      {"type", "object"},
-      {"description", "the floor's grey level and patches of others, which ground sensors read"},
-      {"additionalProperties", false},
-      {"properties",
-       {{"grey", grey},
-        {"patches", {{"type", "array"}, {"items", {{"oneOf", {rectangle, disc}}}}}},
-        {"doc", doc}}}};
 }
 
 }  // namespace vehicles::sim::detail

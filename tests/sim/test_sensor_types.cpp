@@ -53,7 +53,7 @@ TEST_CASE("sensor types: an unknown kind is refused at its pointer with the know
     CHECK(e.file() == "m.json");
     CHECK(e.pointer() == "/sensors/probe/kind");
     CHECK_THAT(e.expected(), Contains("ground, light, proximity"));
-    CHECK_THAT(e.expected(), Contains("did you mean \"light\""));
+    CHECK_THAT(e.found(), Contains("did you mean \"light\""));
   }
   // A type's own parameter is checked as a behaviour's is; another type's is unknown there.
   Json bad = modelWith(Json::parse(

@@ -82,6 +82,12 @@ struct ParamSpec {
     optional = true;
     return std::move(*this);
   }
+  // The same, with another default.
+  ParamSpec withDefault(Json value) && {
+    default_value = std::move(value);
+    optional = false;
+    return std::move(*this);
+  }
   // An Array with min..max items.
   ParamSpec sized(std::size_t lo, std::size_t hi = std::numeric_limits<std::size_t>::max()) && {
     min_items = lo;

@@ -1,0 +1,21 @@
+// The specs of the simulator's documents (core/params.h): what a scenario, and the parts a
+// robot model shares with it, may hold.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "vehicles/core/params.h"
+
+namespace vehicles::sim::detail {
+
+// The whole scenario document.
+const ParamSpec& scenarioSpec();
+// The whole robot model document (with its base merged in).
+const ParamSpec& robotModelSpec();
+// A lamp a robot carries (in a robot model, or on one robot of a scenario).
+ParamSpec lampSpec(std::string name);
+// A light's [a0, a1, a2].
+ParamSpec attenuationSpec(const std::array<double, 3>& def);
+
+}  // namespace vehicles::sim::detail
