@@ -284,7 +284,9 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
     command->add_option("EXPERIMENT", c.experiment, "experiment JSON")
         ->required()
         ->check(CLI::ExistingFile);
-    command->add_option("--out", c.out_dir, "output folder (default results/<experiment name>)");
+    command->add_option("--out", c.out_dir,
+                        "output folder (default results/NAME, NAME the experiment file's name "
+                        "without .json)");
     command->add_option("--jobs,-j", c.jobs, "worker threads (0: all cores; default 1)")
         ->check(integerIn(0, kMaxJobs));
     command->add_flag("--resume", c.resume, "continue the sweep recorded in the output folder");

@@ -783,33 +783,55 @@ def check_docs_links(opts):
     expect(not problems, "broken links:\n  " + "\n  ".join(problems))
 
 
-README_MAX_LINES = 220  # outside the collapsed block of the main job's output
+README_MAX_LINES = 220  # the whole README
 
 
 def check_readme_claims(opts):
-    """What the README says is true: the two set-up commands near the top, the main job's
-    output block, its length, the default of --out, and the options of every command it shows."""
+    """What the README says is true: the two set-up commands near the top, its length, its
+    excerpt of the main job's output (the start of the collapsed block in docs/experiments.md),
+    the default of --out, and the options of every command it shows."""
     with open(os.path.join(opts.source, "README.md")) as f:
         readme = f.read()
     lines = readme.splitlines()
     top = "\n".join(lines[:40])
     for command in ("bash scripts/bootstrap run", "bash scripts/bootstrap test"):
         expect("```sh\n%s\n```" % command in top, "README: %s is not near the top" % command)
-    block = re.search(r"^<details>.*?<!-- run:begin -->.*?<!-- run:end -->.*?^</details>\n",
-                      readme, flags=re.S | re.M)
-    expect(block, "README: no collapsed block with the run:begin / run:end markers")
-    rest = len(lines) - block.group(0).count("\n")
-    expect(rest <= README_MAX_LINES, "README: %d lines besides the main job's output, more "
-           "than %d: move the detail to docs/" % (rest, README_MAX_LINES))
+    expect(len(lines) <= README_MAX_LINES, "README: %d lines, more than %d: move the detail to "
+           "docs/" % (len(lines), README_MAX_LINES))
+    # The main job's output: whole in docs/experiments.md (scripts/update-readme-results
+    # rewrites it there), its start in the README.
+    expect("<!-- run:begin -->" not in readme,
+           "README: the main job's whole output belongs in docs/experiments.md")
+    with open(os.path.join(opts.source, "docs", "experiments.md")) as f:
+        experiments = f.read()
+    block = re.search(r"^<details>.*?<!-- run:begin -->\n```\n(.*?)^```\n<!-- run:end -->"
+                      r".*?^</details>\n", experiments, flags=re.S | re.M)
+    expect(block, "docs/experiments.md: no collapsed block with the run:begin / run:end markers")
+    excerpt = re.search(r"^<!-- run-excerpt:begin -->\n```\n(.*?)^```\n<!-- run-excerpt:end -->",
+                        readme, flags=re.S | re.M)
+    expect(excerpt, "README: no excerpt of the main job's output (run-excerpt:begin / end)")
+    shown = excerpt.group(1).splitlines()
+    expect(shown and shown[-1] == "..." and len(shown) > 1,
+           "README: the excerpt of the main job's output does not end in ...")
+    expect(block.group(1).splitlines()[:len(shown) - 1] == shown[:-1],
+           "README: the excerpt of the main job's output is not the start of the block in "
+           "docs/experiments.md (run scripts/update-readme-results)")
+    expect("(docs/experiments.md#the-main-jobs-output)" in readme,
+           "README: no link to the main job's whole output in docs/experiments.md")
     # --out: the README's default is the one --help states and the one sweep uses.
     claim = re.search(r"Without `--out`, `vehicles sweep` and `vehicles compare` write to "
                       r"`results/NAME`, NAME the experiment file's name without `\.json`",
                       readme.replace("\n", " "))
     expect(claim, "README: the sentence stating --out's default is gone (update this check)")
+    expect(re.search(r"`--out` defaults to `results/` and the experiment file's name without "
+                     r"`\.json`", experiments.replace("\n", " ")),
+           "docs/experiments.md: the sentence stating --out's default is gone (update this check)")
     for command in ("sweep", "compare"):
         helptext = run([opts.vehicles, command, "--help"]).stdout
-        out = [line for line in helptext.splitlines() if line.strip().startswith("--out")]
-        expect(out and "default results/" in out[0], "%s --help: --out: %s" % (command, out))
+        out = re.search(r"^\s*--out\b(.*?)(?=^\s*-|\Z)", helptext, flags=re.S | re.M)
+        said = " ".join(out.group(1).split()) if out else ""
+        expect("default results/NAME, NAME the experiment file's name without .json" in said,
+               "%s --help: --out does not say the README's default: %s" % (command, said))
     helptext = run([opts.vehicles, "run", "--help"]).stdout
     expect("--out" not in helptext, "run --help has an --out: say its default in the README")
     with tempfile.TemporaryDirectory() as d:

@@ -7,7 +7,8 @@ the run's executions (libFuzzer's final stats) either way.
 
 Seeds: for the documents target every JSON under configs/ and every malformed case of
 tests/core/malformed_cases.h (printed by dump_malformed); for the cli target the `vehicles`
-command lines of the README and of the subcommands' --help footers, one argument a line.
+command lines in the code blocks of README.md and docs/*.md and in the subcommands' --help
+footers, one argument a line.
 """
 import argparse
 import glob
@@ -63,9 +64,11 @@ def command_lines(text, source):
 
 
 def cli_seeds(source, vehicles):
-    readme = (source / "README.md").read_text()
-    blocks = re.findall(r"^```[a-z]*\n(.*?)^```", readme, flags=re.S | re.M)
-    commands = [c for block in blocks for c in command_lines(block, source)]
+    commands = []
+    for document in [source / "README.md"] + sorted((source / "docs").glob("*.md")):
+        text = document.read_text()
+        blocks = re.findall(r"^```[a-z]*\n(.*?)^```", text, flags=re.S | re.M)
+        commands += [c for block in blocks for c in command_lines(block, source)]
     top = subprocess.run([vehicles, "--help"], capture_output=True, text=True).stdout
     subcommands = re.findall(r"^  (\w+)\s", top.split("Subcommands:")[-1], flags=re.M)
     if not subcommands:
