@@ -45,7 +45,8 @@ if(VEHICLES_FUZZ)
 endif()
 
 # vehicles_module(NAME DEPS...): one static library per module folder, aliased vehicles::NAME.
-# Only the listed modules are linked, so the link graph enforces DESIGN.md's arrows.
+# Only the listed modules are linked, so the link graph enforces the arrows of docs/architecture.md
+# (Modules and the only links between them).
 function(vehicles_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   add_library(vehicles_${name} STATIC ${sources})

@@ -15,7 +15,8 @@ int main() {
     "arbiter": "fear"})"),
                                                    registry);
 
-  // Eight light sensors at the e-puck's yaws (rad; Webots E-puck.proto R2022b, shared/epuck).
+  // Eight light sensors at the e-puck's yaws (rad; cyberbotics/webots
+  // projects/robots/gctronic/e-puck/protos/E-puck.proto, R2022b text).
   const std::vector<double> yaw_rad = {-0.3008, -0.8008, -1.5708, -2.6440,
                                        2.6392,  1.5708,  0.7992,  0.2992};
   std::printf("bearing_deg  left   right  turn\n");

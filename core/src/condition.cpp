@@ -345,7 +345,7 @@ Json conditionSchema() {
   }
   Json sensor = only(sensor_props, {"sensor"});
   sensor["oneOf"] = stat_choices;
-  return {{"description", "a condition (see the README's condition table)"},
+  return {{"description", "a condition (see docs/architecture.md#conditions-and-actions)"},
           {"oneOf",
            {only({{"received", name}, {"channel", {{"type", "integer"}, {"minimum", -1}}}},
                  {"received"}),

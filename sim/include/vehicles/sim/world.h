@@ -1,5 +1,6 @@
 // The 2D kinematic world: a rectangular arena with four walls, static oriented boxes, point
-// lights and differential-drive robots. One step() runs the phases of DESIGN.md in order:
+// lights and differential-drive robots. One step() runs the phases of docs/architecture.md in
+// order:
 //   1. deliver the messages sent in the previous tick (radio model);
 //   2. sense every robot from a frozen snapshot of the world (parallel, order-free);
 //   3. decide: every controller proposes a command and its outgoing messages (parallel);
