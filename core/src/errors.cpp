@@ -108,6 +108,19 @@ ConfigError ConfigError::inFile(const std::string& file) const {
   return e;
 }
 
+ConfigError ConfigError::movedInto(const std::string& file, const std::string& prefix) const {
+  ConfigError e = *this;
+  e.file_ = file;
+  e.pointer_ = prefix + e.pointer_;
+  for (ConfigError& m : e.more_) {
+    m.file_ = file;
+    m.pointer_ = prefix + m.pointer_;
+    m.refreshMessage();
+  }
+  e.refreshMessage();
+  return e;
+}
+
 ConfigError ConfigError::includedFrom(const std::string& file, const std::string& pointer) const {
   ConfigError e = *this;
   e.chain_.push_back({file, pointer});
@@ -162,6 +175,14 @@ std::string describe(const nlohmann::json& value) {
 }
 
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  // A name written without its unit ("yaw" for "yaw_rad") is that name.
+  for (const auto& candidate : candidates) {
+    const std::string c = lower(candidate);
+    if (!word.empty() && c.size() > word.size() + 1 && c.rfind(lower(word) + "_", 0) == 0 &&
+        c.find('_', word.size() + 1) == std::string::npos) {
+      return candidate;
+    }
+  }
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const auto& candidate : candidates) {

@@ -97,6 +97,8 @@ Json paramSchema(const ParamSpec& spec) {
       break;
     }
   }
+  // What ties the values together, for the schema (the reader checks it itself).
+  if (spec.type != ParamType::Json && spec.schema.is_object()) s.update(spec.schema);
   if (!spec.doc.empty()) s["description"] = spec.doc;
   if (!spec.default_value.is_null()) s["default"] = spec.default_value;
   return s;

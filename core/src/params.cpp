@@ -200,7 +200,11 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
       break;  // checked by its reader
     case ParamType::Object:
       if (!value.is_object()) {
-        errors.add(ConfigError("", at, noun(spec) + " (an object)", describe(value)));
+        std::vector<std::string> keys;
+        for (const ParamSpec& f : spec.fields) keys.push_back(f.name);
+        errors.add(ConfigError("", at,
+                               noun(spec) + " (an object with the keys " + joinNames(keys) + ")",
+                               describe(value)));
         break;
       }
       checkFields(spec.fields, noun(spec), value, where, errors);
@@ -209,10 +213,11 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
       const ParamSpec& item = spec.items.at(0);
       std::string expected = "an array of " + noun(item);
       if (spec.min_items == spec.max_items) {
-        expected = fmt::format("an array of {} elements ({})", spec.min_items, noun(item));
+        expected = fmt::format("an array of {} elements, each {}", spec.min_items, noun(item));
       } else if (spec.min_items > 0) {
         expected += fmt::format(", at least {}", spec.min_items);
       }
+      if (!spec.what.empty()) expected = spec.what + ": " + expected;
       if (!value.is_array() || value.size() < spec.min_items || value.size() > spec.max_items) {
         errors.add(ConfigError("", at, expected, describe(value)));
         break;

@@ -41,6 +41,43 @@ void walk(const Json& value, const JsonPointer& at, const Registry& registry,
 
 }  // namespace
 
+void typicalWarnings(const ParamSpec& spec, const Json& value, const JsonPointer& where,
+                     const std::string& file, std::vector<ConfigWarning>& out) {
+  switch (spec.type) {
+    case ParamType::Number:
+      if (value.is_number()) {
+        const double v = value.get<double>();
+        if (v < spec.typical_min || v > spec.typical_max) {
+          out.push_back(
+              {file, where.to_string(),
+               fmt::format("\"{}\" is {}, outside its typical range {} to {} ({}){}", spec.name,
+                           value.dump(), spec.typical_min, spec.typical_max, spec.doc,
+                           spec.typical_hint.empty() ? "" : "; " + spec.typical_hint)});
+        }
+      }
+      break;
+    case ParamType::Object:
+      for (const ParamSpec& f : spec.fields) {
+        if (value.is_object() && value.contains(f.name)) {
+          typicalWarnings(f, value[f.name], where / f.name, file, out);
+        }
+      }
+      break;
+    case ParamType::Array:
+      for (std::size_t i = 0; value.is_array() && i < value.size(); ++i) {
+        typicalWarnings(spec.items.at(0), value[i], where / i, file, out);
+      }
+      break;
+    case ParamType::Map:
+      for (const auto& item : value.items()) {
+        typicalWarnings(spec.items.at(0), item.value(), where / item.key(), file, out);
+      }
+      break;
+    default:
+      break;  // (alternatives and variants hold no typical ranges yet)
+  }
+}
+
 std::vector<ConfigWarning> typicalRangeWarnings(const Json& document, const Registry& registry,
                                                 const std::string& file) {
   std::vector<ConfigWarning> out;

@@ -9,7 +9,8 @@
 namespace vehicles::experiment {
 
 bool isExperiment(const Json& document) {
-  return document.is_object() && document.contains("scenario") && document.contains("metrics");
+  // (a scenario has an arena; an experiment names its base scenario)
+  return document.is_object() && document.contains("scenario") && !document.contains("arena");
 }
 
 std::string validateAnyFile(const std::string& path, const Registry& registry,

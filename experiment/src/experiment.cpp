@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "experiment_reading.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/files.h"
@@ -200,68 +201,7 @@ RunResult executeRun(const Experiment& e, const RunSpec& run, const Registry& re
 }
 
 Json experimentSchema(const MetricRegistry& metrics) {
-  const Json doc = {{"type", "string"}};
-  const Json count = {{"type", "integer"}, {"minimum", 1}};
-  const Json names = {{"type", "array"}, {"items", doc}};
-  const Json level = {{"anyOf",
-                       {{{"type", "object"},
-                         {"required", {"label"}},
-                         {"additionalProperties", false},
-                         {"properties",
-                          {{"label", doc},
-                           {"value", Json::object()},
-                           {"set", {{"type", "object"}}},
-                           {"doc", doc}}}},
-                        {{"not", {{"type", "object"}, {"required", {"label"}}}}}}}};
-  return {
-      {"type", "object"},
-      {"description", "an experiment: a base scenario, factors, worlds, metrics"},
-      {"required", {"scenario", "metrics"}},
-      {"additionalProperties", false},
-      {"properties",
-       {{"$schema", doc},
-        {"description", doc},
-        {"doc", doc},
-        {"scenario", doc},
-        {"duration_s", {{"type", "number"}, {"minimum", 0}}},
-        {"worlds",
-         {{"type", "object"},
-          {"additionalProperties", false},
-          {"properties",
-           {{"count", count}, {"seed", {{"type", "integer"}, {"minimum", 0}}}, {"doc", doc}}}}},
-        {"replicates", count},
-        {"factors",
-         {{"type", "array"},
-          {"items",
-           {{"type", "object"},
-            {"required", {"name", "levels"}},
-            {"additionalProperties", false},
-            {"properties",
-             {{"name", doc},
-              {"pointer", doc},
-              {"levels", {{"type", "array"}, {"minItems", 1}, {"items", level}}},
-              {"doc", doc}}}}}}},
-        {"metrics", {{"type", "array"}, {"minItems", 1}, {"items", metrics.schema()}}},
-        {"summary",
-         {{"type", "object"},
-          {"additionalProperties", false},
-          {"properties", {{"categorical", names}, {"numeric", names}, {"doc", doc}}}}},
-        {"compare",
-         {{"type", "object"},
-          {"required", {"factor"}},
-          {"additionalProperties", false},
-          {"properties", {{"factor", doc}, {"baseline", doc}, {"measures", names}, {"doc", doc}}}}},
-        {"analysis",
-         {{"description", "repeated-measures ANOVAs of runs.csv (one object or a list)"},
-          {"type", {"object", "array"}}}},
-        {"record",
-         {{"type", "object"},
-          {"description", "what a sweep keeps of each run besides its measures"},
-          {"additionalProperties", false},
-          {"properties",
-           {{"events", {{"enum", {"all", "states", "none"}}, {"default", "all"}}},
-            {"details", {{"type", "boolean"}, {"default", true}}},
-            {"doc", doc}}}}}}}};
+  return paramSchema(detail::experimentSpec(metrics));
 }
 
 }  // namespace vehicles::experiment

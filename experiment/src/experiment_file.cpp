@@ -18,12 +18,6 @@ namespace vehicles::experiment {
 
 namespace {
 
-long long readInteger(const Json& object, const JsonPointer& at, const char* key, long long def,
-                      long long min, long long max) {
-  auto it = object.find(key);
-  return it == object.end() ? def : vehicles::readInteger(*it, at / key, min, max);
-}
-
 // "nothing at /a/b/c" with what the deepest existing parent holds.
 std::string describeMissing(const Json& doc, const JsonPointer& pointer) {
   std::string found = "nothing at \"" + pointer.to_string() + "\"";
@@ -59,29 +53,12 @@ std::string levelLabel(const Json& value) {
 
 // The "record" entry: {"events": "all" | "states" | "none", "details": true | false}.
 RecordSpec readRecord(const Json& value) {
-  const JsonPointer at("/record");
-  requireObject(value, at, "{\"events\": \"all\" | \"states\" | \"none\", \"details\": bool}");
-  rejectUnknownKeys(value, at, {"events", "details", "doc"}, "the record entry");
   RecordSpec r;
-  if (value.contains("events")) {
-    const std::string events = readString(value["events"], at / "events", "a string");
-    if (events == "all") {
-      r.events = RecordSpec::Events::All;
-    } else if (events == "states") {
-      r.events = RecordSpec::Events::States;
-    } else if (events == "none") {
-      r.events = RecordSpec::Events::None;
-    } else {
-      throw ConfigError("", (at / "events").to_string(), "\"all\", \"states\" or \"none\"",
-                        "\"" + events + "\"");
-    }
-  }
-  if (value.contains("details")) {
-    if (!value["details"].is_boolean()) {
-      throw ConfigError("", (at / "details").to_string(), "true or false", value["details"].dump());
-    }
-    r.details = value["details"].get<bool>();
-  }
+  const std::string events = value["events"].get<std::string>();
+  r.events = events == "states" ? RecordSpec::Events::States
+             : events == "none" ? RecordSpec::Events::None
+                                : RecordSpec::Events::All;
+  r.details = value["details"].get<bool>();
   return r;
 }
 
@@ -100,37 +77,33 @@ const char* eventsName(RecordSpec::Events events) {
 // The top-level keys, and the base scenario, which must work as it is.
 void readTopLevel(Experiment& e, const Json& document, const std::string& file,
                   const Registry& registry) {
-  const JsonPointer root;
-  requireObject(document, root, "an experiment object");
-  rejectUnknownKeys(
-      document, root,
-      {"$schema", "description", "doc", "scenario", "duration_s", "worlds", "replicates", "factors",
-       "metrics", "summary", "analysis", "compare", "record"},
-      "an experiment");
-  if (!document.contains("scenario")) {
-    throw ConfigError("", "/scenario", "the base scenario's file name", "no such key");
-  }
-  e.scenario_file = resolvePath(
-      file, readString(document["scenario"], JsonPointer("/scenario"), "a scenario file"));
-  if (document.contains("duration_s")) {
-    e.duration_s =
-        readNumber(document["duration_s"], JsonPointer("/duration_s"), 0.0, sim::kMaxDuration_s);
-  }
+  e.scenario_file = resolvePath(file, document["scenario"].get<std::string>());
+  if (document.contains("duration_s")) e.duration_s = document["duration_s"].get<double>();
   if (document.contains("worlds")) {
-    const Json& w = document["worlds"];
-    const JsonPointer at("/worlds");
-    requireObject(w, at, "{\"count\": n, \"seed\": s}");
-    rejectUnknownKeys(w, at, {"count", "seed", "doc"}, "the worlds");
-    e.worlds = static_cast<int>(readInteger(w, at, "count", 1, 1, 1000000));
-    e.master_seed = static_cast<std::uint64_t>(
-        readInteger(w, at, "seed", 0, 0, static_cast<long long>(sim::kMaxSeed)));
+    e.worlds = document["worlds"]["count"].get<int>();
+    e.master_seed = document["worlds"]["seed"].get<std::uint64_t>();
   }
-  e.replicates = static_cast<int>(readInteger(document, root, "replicates", 1, 1, 1000000));
+  e.replicates = document["replicates"].get<int>();
   if (document.contains("record")) e.record = readRecord(document["record"]);
 
   // The base scenario must work as it is.
-  const Json base = loadJsonFile(e.scenario_file);
-  sim::buildWorld(sim::scenarioFromJson(base, e.scenario_file), registry);
+  Json base;
+  try {
+    base = loadJsonFile(e.scenario_file);
+  } catch (const ConfigError& err) {
+    // (a file that cannot be read is the mistake of the key that names it)
+    if (err.file() != e.scenario_file || !err.pointer().empty() ||
+        err.expected().rfind("a JSON file", 0) != 0) {
+      throw;
+    }
+    throw ConfigError(file, "/scenario", "the base scenario file (" + e.scenario_file + ")",
+                      err.found());
+  }
+  try {
+    sim::buildWorld(sim::scenarioFromJson(base, e.scenario_file), registry);
+  } catch (const ConfigError& err) {
+    throw err.includedFrom(file, "/scenario");
+  }
   e.scenario = expandScenario(base, e.scenario_file);
 }
 
@@ -194,10 +167,6 @@ void readFactors(Experiment& e, const Json& document, std::set<std::string>& col
     for (std::size_t i = 0; i < fs_json.size(); ++i) {
       const Json& f = fs_json[i];
       const JsonPointer at = JsonPointer("/factors") / i;
-      requireObject(f, at, "a factor {\"name\", \"pointer\", \"levels\"}");
-      rejectUnknownKeys(f, at, {"name", "pointer", "levels", "doc"}, "a factor");
-      if (!f.contains("name"))
-        throw ConfigError("", (at / "name").to_string(), "the factor's name", "no such key");
       Factor factor;
       factor.name = readString(f["name"], at / "name", "a name");
       if (factor.name.empty() || factor.name.find_first_of(",\"\n\r") != std::string::npos) {
@@ -387,10 +356,11 @@ Experiment experimentFromJson(const Json& document, const std::string& file,
   Experiment e;
   e.file = file;
   try {
-    readTopLevel(e, document, file, registry);
-    std::set<std::string> columns = readMetrics(e, document, metrics, registry);
-    readFactors(e, document, columns);
-    detail::readOutputs(e, document, file);
+    const Json d = readDocument(detail::experimentSpec(metrics), document, file);
+    readTopLevel(e, d, file, registry);
+    std::set<std::string> columns = readMetrics(e, d, metrics, registry);
+    readFactors(e, d, columns);
+    detail::readOutputs(e, d, file);
     hashExperiment(e);
   } catch (const ConfigError& err) {
     throw err.file().empty() ? err.inFile(file) : err;

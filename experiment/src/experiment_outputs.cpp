@@ -29,8 +29,6 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
   if (document.contains("summary")) {
     const Json& s = document["summary"];
     const JsonPointer at("/summary");
-    requireObject(s, at, "{\"categorical\": [...], \"numeric\": [...]}");
-    rejectUnknownKeys(s, at, {"categorical", "numeric", "doc"}, "a summary");
     e.summary.categorical = stringList(s, at, "categorical");
     e.summary.numeric = stringList(s, at, "numeric");
     auto check = [&](const std::vector<std::string>& names, const char* key, bool categorical) {
@@ -63,8 +61,6 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
   if (document.contains("compare")) {
     const Json& c = document["compare"];
     const JsonPointer at("/compare");
-    requireObject(c, at, "{\"factor\", \"baseline\", \"measures\"}");
-    rejectUnknownKeys(c, at, {"factor", "baseline", "measures", "doc"}, "a comparison");
     CompareSpec spec;
     std::vector<std::string> names;
     for (const Factor& f : e.factors) names.push_back(f.name);

@@ -4,9 +4,14 @@
 
 #include <string>
 
+#include "vehicles/core/params.h"
 #include "vehicles/experiment/experiment.h"
+#include "vehicles/experiment/metric.h"
 
 namespace vehicles::experiment::detail {
+
+// What an experiment document may hold (experiment_spec.cpp).
+ParamSpec experimentSpec(const MetricRegistry& metrics);
 
 // The summary, the comparison and the analyses, checked against the metrics' measures and the
 // factors already read into e.

@@ -111,7 +111,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
           model = std::make_shared<const RobotModel>(robotModelFromJson(spec.model_json, ""));
         } catch (const ConfigError& e) {
           // Found in the scenario (top-level or per robot): point into it.
-          throw ConfigError(scenario.file, spec.model_at + e.pointer(), e.expected(), e.found());
+          throw e.movedInto(scenario.file, spec.model_at);
         }
         inline_models.emplace_back(&spec.model_json, model);
       }
@@ -131,12 +131,21 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       }
       auto m = models.find(model_file);
       if (m == models.end()) {
-        m = models
-                .emplace(model_file,
-                         std::make_shared<const RobotModel>(robotModelFromJson(
-                             loadReferenced(model_file, named_in, named_at, "a robot model file"),
-                             model_file)))
-                .first;
+        const Json model_document =
+            loadReferenced(model_file, named_in, named_at, "a robot model file");
+        try {
+          m = models
+                  .emplace(model_file, std::make_shared<const RobotModel>(
+                                           robotModelFromJson(model_document, model_file)))
+                  .first;
+        } catch (const ConfigError& e) {
+          // (a mistake in the model file, which the scenario or the vehicle names)
+          ConfigError included = e.includedFrom(named_in, named_at);
+          if (named_in != scenario.file) {
+            included = included.includedFrom(scenario.file, spec.vehicle_at);
+          }
+          throw included;
+        }
       }
       model = m->second;
     }
@@ -152,12 +161,18 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       model = with;
     }
     Controller controller = [&] {
-      if (!spec.vehicle.empty()) return controllerFromDocument(doc, registry, vehicle_file);
+      if (!spec.vehicle.empty()) {
+        try {
+          return controllerFromDocument(doc, registry, vehicle_file);
+        } catch (const ConfigError& e) {
+          throw e.includedFrom(scenario.file, spec.vehicle_at);
+        }
+      }
       try {
         return controllerFromDocument(doc, registry, scenario.file);
       } catch (const ConfigError& e) {
         // Found in the scenario (top-level or per robot): point into it, as for a model.
-        throw ConfigError(scenario.file, spec.vehicle_at + e.pointer(), e.expected(), e.found());
+        throw e.movedInto(scenario.file, spec.vehicle_at);
       }
     }();
     // A group the controller reads and the model lacks is a mistake in the vehicle: said there
@@ -166,8 +181,11 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       if (spec.vehicle.empty()) {
         checkSensorGroups(controller, *model, scenario.file, spec.vehicle_at);
       } else {
-        checkSensorGroups(controller, *model, vehicle_file, "",
-                          scenario.file + " at " + spec.vehicle_at);
+        try {
+          checkSensorGroups(controller, *model, vehicle_file, "");
+        } catch (const ConfigError& e) {
+          throw e.includedFrom(scenario.file, spec.vehicle_at);
+        }
       }
     }
     try {

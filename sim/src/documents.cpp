@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "document_specs.h"
 #include "referenced_documents.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
@@ -101,7 +102,10 @@ std::string validateFile(const std::string& path, const Registry& registry,
     case DocumentKind::Scenario: {
       const Scenario s = scenarioFromJson(document, path);
       const World w = buildWorld(s, registry);
-      if (warnings) *warnings = scenarioWarnings(s, registry);
+      if (warnings) {
+        *warnings = scenarioWarnings(s, registry);
+        typicalWarnings(detail::scenarioSpec(), document, JsonPointer(), path, *warnings);
+      }
       return fmt::format("scenario, {} robots, {} boxes, {} lights, {} s", w.robotCount(),
                          s.world.boxes.size(), s.world.lights.size(), s.duration_s);
     }

@@ -49,20 +49,30 @@ FloorPatch readPatch(const Json& v, const JsonPointer& at, const WorldDef& world
 }  // namespace
 
 ParamSpec floorSpec() {
-  const ParamSpec patch = param::object(
-      "", "a floor patch",
-      {param::number("x_m", 0, -kInf, kInf, "centre x, m").requiredKey(),
-       param::number("y_m", 0, -kInf, kInf, "centre y, m").requiredKey(),
-       param::number("size_x_m", 0, 1e-6, kInf, "a rectangle's length along its x, m")
-           .mayBeAbsent(),
-       param::number("size_y_m", 0, 1e-6, kInf, "a rectangle's length along its y, m")
-           .mayBeAbsent(),
-       param::number("yaw_rad", 0, -4 * std::numbers::pi, 4 * std::numbers::pi,
-                     "a rectangle's heading, rad")
-           .mayBeAbsent(),
-       param::number("radius_m", 0, 1e-6, kInf, "a disc's radius, m").mayBeAbsent(),
-       param::number("grey", 0, 0, 1, "its grey level (0 black to 1 white)").requiredKey()},
-      "a patch of another grey: a disc (radius_m) or a rectangle (size_x_m, size_y_m)");
+  ParamSpec patch =
+      param::object(
+          "", "a floor patch",
+          {param::number("x_m", 0, -kInf, kInf, "centre x, m").requiredKey(),
+           param::number("y_m", 0, -kInf, kInf, "centre y, m").requiredKey(),
+           param::number("size_x_m", 0, 1e-6, kInf, "a rectangle's length along its x, m")
+               .mayBeAbsent(),
+           param::number("size_y_m", 0, 1e-6, kInf, "a rectangle's length along its y, m")
+               .mayBeAbsent(),
+           param::number("yaw_rad", 0, -4 * std::numbers::pi, 4 * std::numbers::pi,
+                         "a rectangle's heading, rad")
+               .mayBeAbsent(),
+           param::number("radius_m", 0, 1e-6, kInf, "a disc's radius, m").mayBeAbsent(),
+           param::number("grey", 0, 0, 1, "its grey level (0 black to 1 white)").requiredKey()},
+          "a patch of another grey: a disc (radius_m) or a rectangle (size_x_m, size_y_m)")
+          .alsoInSchema({{"oneOf",
+                          {{{"required", {"radius_m"}},
+                            {"not",
+                             {{"anyOf",
+                               {{{"required", {"size_x_m"}}},
+                                {{"required", {"size_y_m"}}},
+                                {{"required", {"yaw_rad"}}}}}}}},
+                           {{"required", {"size_x_m", "size_y_m"}},
+                            {"not", {{"required", {"radius_m"}}}}}}}});
   return param::object("floor", "a floor",
                        {param::number("grey", 1.0, 0, 1, "the floor's grey level"),
                         param::array("patches", patch, "patches of other greys")},

@@ -21,19 +21,18 @@ std::vector<std::string> groupNames(const RobotModel& model) {
 }
 
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
-                       const std::string& file, const std::string& prefix,
-                       const std::string& used_by) {
+                       const std::string& file, const std::string& prefix) {
   const auto r = missingSensorGroup(controller, model);
   if (!r) return;
   const std::vector<std::string> have = groupNames(model);
   const std::string close = closestMatch(r->group, have);
-  throw ConfigError(
-      file, prefix + r->pointer,
-      "a sensor group of robot model \"" + model.name + "\" (" +
-          (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) + ")",
-      "the group \"" + r->group + "\"" +
-          (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") + ", read by \"" +
-          r->node + "\"" + (used_by.empty() ? "" : "; used by " + used_by));
+  throw ConfigError(file, prefix + r->pointer,
+                    "a sensor group of robot model \"" + model.name + "\" (" +
+                        (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) +
+                        ")",
+                    "the group \"" + r->group + "\"" +
+                        (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") +
+                        ", read by \"" + r->node + "\"");
 }
 
 }  // namespace vehicles::sim

@@ -327,7 +327,7 @@ def check_validate_robot(opts):
                        "vehicle": "bad.json", "generate": {"robots": 3}}, f)
         r = run([opts.vehicles, "validate", scenario])
         expect(r.returncode == 1 and r.stderr.startswith(bad + ": " + where) and
-               r.stderr.rstrip().endswith("; used by %s at /vehicle" % scenario), r.stderr)
+               r.stderr.rstrip().endswith("\n  included from %s at /vehicle" % scenario), r.stderr)
         r = run([opts.vehicles, "validate", scenario, "--robot", epuck])
         expect(r.returncode == 1 and "a vehicle or controller (to check against --robot)"
                in r.stderr, r.stderr)

@@ -470,7 +470,7 @@ TEST_CASE(
   doc["record"] = {{"events", "some"}};
   const ConfigError bad = experimentError(doc);
   CHECK(bad.pointer() == "/record/events");
-  CHECK_THAT(bad.expected(), Contains("\"states\""));
+  CHECK_THAT(bad.expected(), Contains("one of all, states, none"));
 }
 
 TEST_CASE(

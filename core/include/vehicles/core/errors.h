@@ -42,6 +42,9 @@ class ConfigError : public std::runtime_error {
   // The same error attributed to a file, and those with it where they have none (used by
   // loaders that know the file name).
   ConfigError inFile(const std::string& file) const;
+  // The same errors, found in a part of another document: each in file, its pointer prefixed
+  // (a controller inline in a scenario at /vehicle).
+  ConfigError movedInto(const std::string& file, const std::string& prefix) const;
   // The same errors, included from file at pointer (appended to each one's chain).
   ConfigError includedFrom(const std::string& file, const std::string& pointer) const;
 

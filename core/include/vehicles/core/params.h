@@ -45,7 +45,9 @@ struct ParamSpec {
   std::vector<std::string> choices;  // Enum
   std::size_t rows = 0;              // Matrix
   std::string doc;                   // one line, with units
-  Json schema;                       // Json: the JSON Schema of the value
+  // Json: the JSON Schema of the value; any other type: keywords added to its generated schema
+  // for what ties values together, which the reader checks itself (e.g. "oneOf" of key sets).
+  Json schema;
   // Number: the range values usually fall in, inside [min, max]; a value outside it is allowed
   // but warned about (typicalRangeWarnings), with typical_hint (e.g. "is it in milliseconds?").
   double typical_min = -std::numeric_limits<double>::infinity();
@@ -86,6 +88,11 @@ struct ParamSpec {
   ParamSpec withDefault(Json value) && {
     default_value = std::move(value);
     optional = false;
+    return std::move(*this);
+  }
+  // The same, with keywords added to its generated schema.
+  ParamSpec alsoInSchema(Json keywords) && {
+    schema = std::move(keywords);
     return std::move(*this);
   }
   // An Array with min..max items.

@@ -169,13 +169,12 @@ std::vector<std::string> groupNames(const RobotModel& model);
 // Checks that a controller reads only sensor groups the model has. On the first group it lacks,
 // throws ConfigError in the controller's file at the pointer where the group is named (prefix +
 // Controller::groupReaders' pointer), naming the reading node, the model's groups and the
-// nearest of them; used_by, when given, says which document included the controller (e.g.
-// "scenario.json at /vehicle").
+// nearest of them (the caller adds the documents that include it: ConfigError::includedFrom).
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
-                       const std::string& file, const std::string& prefix = "",
-                       const std::string& used_by = "");
+                       const std::string& file, const std::string& prefix = "");
 
-// Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}); throws
+// Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}), checked
+// against its spec, with its defaults; throws
 // ConfigError at its pointer. Also used for a scenario's robots[].lamp.
 LampModel readLamp(const Json& value, const JsonPointer& at);
 Json lampSchema();
