@@ -22,6 +22,22 @@ std::vector<std::string> stringList(const Json& object, const JsonPointer& at, c
   return out;
 }
 
+// " (did you mean \"x\"?)" for the known name nearest to name, or "".
+std::string suggestion(const std::string& name, const std::vector<std::string>& known) {
+  const std::string close = closestMatch(name, known);
+  return close.empty() ? std::string() : " (did you mean \"" + close + "\"?)";
+}
+
+std::vector<std::string> numericMeasures(const Experiment& e) {
+  std::vector<std::string> out;
+  for (const auto& specs : e.metric_measures) {
+    for (const MeasureSpec& m : specs) {
+      if (m.categories.empty()) out.push_back(m.name);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 void readOutputs(Experiment& e, const Json& document, const std::string& file) {
@@ -45,7 +61,7 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
           throw ConfigError("", (at / key / i).to_string(),
                             std::string(categorical ? "a categorical" : "a numeric") +
                                 " measure of the metrics: " + joinNames(known),
-                            "\"" + names[i] + "\"");
+                            "\"" + names[i] + "\"" + suggestion(names[i], known));
         }
       }
     };
@@ -102,8 +118,10 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
     for (std::size_t i = 0; i < spec.measures.size(); ++i) {
       const MeasureSpec* m = e.measure(spec.measures[i]);
       if (!m || !m->categories.empty()) {
-        throw ConfigError("", (at / "measures" / i).to_string(), "a numeric measure of the metrics",
-                          "\"" + spec.measures[i] + "\"");
+        const std::vector<std::string> known = numericMeasures(e);
+        throw ConfigError("", (at / "measures" / i).to_string(),
+                          "a numeric measure of the metrics: " + joinNames(known),
+                          "\"" + spec.measures[i] + "\"" + suggestion(spec.measures[i], known));
       }
     }
     e.compare = spec;
@@ -117,8 +135,10 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
       const JsonPointer at = single ? JsonPointer("/analysis") : JsonPointer("/analysis") / i;
       const MeasureSpec* dv = e.measure(a.dv);
       if (!dv || !dv->categories.empty()) {
-        throw ConfigError("", (at / "dv").to_string(), "a numeric measure of the metrics",
-                          "\"" + a.dv + "\"");
+        const std::vector<std::string> known = numericMeasures(e);
+        throw ConfigError("", (at / "dv").to_string(),
+                          "a numeric measure of the metrics: " + joinNames(known),
+                          "\"" + a.dv + "\"" + suggestion(a.dv, known));
       }
       auto isColumn = [&](const std::string& c) {
         return std::find(all.begin(), all.end(), c) != all.end();
@@ -131,8 +151,11 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
         bool is_factor = a.within[k] == "replicate";
         for (const Factor& f : e.factors) is_factor = is_factor || f.name == a.within[k];
         if (!is_factor) {
+          std::vector<std::string> known = {"replicate"};
+          for (const Factor& f : e.factors) known.push_back(f.name);
           throw ConfigError("", (at / "within" / k).to_string(),
-                            "a factor of the experiment (or replicate)", "\"" + a.within[k] + "\"");
+                            "a factor of the experiment (or replicate): " + joinNames(known),
+                            "\"" + a.within[k] + "\"" + suggestion(a.within[k], known));
         }
       }
     }
