@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "controller_builder.h"
+#include "controller_spec.h"
 #include "vehicles/core/controller_hints.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/prefetch.h"
@@ -100,18 +101,15 @@ Controller::~Controller() = default;
 Controller Controller::fromJson(const Json& config, const Registry& registry,
                                 const std::string& file, const JsonPointer& where) {
   try {
-    requireObject(config, where, "a controller object with \"behaviors\" and \"arbiter\"");
-    rejectUnknownKeys(config, where, {"$schema", "doc", "behaviors", "arbiter"}, "a controller");
-    if (!config.contains("arbiter")) {
-      throw ConfigError("", (where / "arbiter").to_string(),
-                        "the root \"arbiter\" (an arbiter object, or a behaviour name)",
-                        "no such key");
+    {
+      ErrorList errors;
+      checkValue(detail::controllerSpec(), config, where, errors);
+      errors.throwIfAny();
     }
     auto impl = std::make_unique<Impl>();
     Builder builder(registry, impl->nodes);
     const Json empty = Json::object();
     const Json& behaviors = config.contains("behaviors") ? config["behaviors"] : empty;
-    requireObject(behaviors, where / "behaviors", "an object of named behaviours");
     // Declare every name first, so that references may point forwards.
     for (const auto& item : behaviors.items()) {
       if (item.key().empty()) {
@@ -122,11 +120,23 @@ Controller Controller::fromJson(const Json& config, const Registry& registry,
       impl->nodes.push_back(
           Node{item.key(), where / "behaviors" / item.key(), nullptr, nullptr, {}, {}});
     }
+    // Each named node, and the root, on its own: the mistakes of all are reported at once.
+    ErrorList errors;
     NodeId id = 0;
     for (const auto& item : behaviors.items()) {
-      builder.build(id++, item.value(), where / "behaviors" / item.key());
+      try {
+        builder.build(id, item.value(), where / "behaviors" / item.key());
+      } catch (const ConfigError& e) {
+        errors.add(e);
+      }
+      ++id;
     }
-    impl->root = builder.input(config["arbiter"], where / "arbiter");
+    try {
+      impl->root = builder.input(config["arbiter"], where / "arbiter");
+    } catch (const ConfigError& e) {
+      errors.add(e);
+    }
+    errors.throwIfAny();
     builder.rejectCycles();
     for (const Node& node : impl->nodes) {
       impl->slots.push_back({node.behavior.get(), node.arbiter.get(), 0, false, {}});
@@ -269,13 +279,9 @@ Controller controllerFromDocument(const Json& document, const Registry& registry
   try {
     requireObject(document, JsonPointer(), "a vehicle or controller object");
     if (document.contains("controller")) {
-      rejectUnknownKeys(document, JsonPointer(),
-                        {"$schema", "name", "description", "robot", "controller"}, "a vehicle");
-      for (const char* key : {"name", "description", "robot", "$schema"}) {
-        if (document.contains(key)) {
-          readString(document[key], JsonPointer() / key, "a string");
-        }
-      }
+      ErrorList errors;
+      checkValue(detail::vehicleSpec(), document, JsonPointer(), errors);
+      errors.throwIfAny();
       return Controller::fromJson(document["controller"], registry, file,
                                   JsonPointer("/controller"));
     }
@@ -283,8 +289,9 @@ Controller controllerFromDocument(const Json& document, const Registry& registry
       return Controller::fromJson(document, registry, file);
     }
     // Neither kind: name the first key that is off, with the closest vehicle key.
-    rejectUnknownKeys(document, JsonPointer(),
-                      {"$schema", "name", "description", "robot", "controller"}, "a vehicle");
+    std::vector<std::string> vehicle_keys;
+    for (const ParamSpec& f : detail::vehicleSpec().fields) vehicle_keys.push_back(f.name);
+    rejectUnknownKeys(document, JsonPointer(), vehicle_keys, "a vehicle");
     throw ConfigError("", "",
                       "a vehicle (an object with \"controller\") or a controller (an object with "
                       "\"behaviors\" and \"arbiter\")",

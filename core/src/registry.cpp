@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "controller_spec.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
@@ -171,29 +172,9 @@ Json Registry::schema() const {
             {{"type", "number"}, {"minimum", 0}, {"exclusiveMaximum", 1}, {"default", 0}}},
            {"doc", {{"type", "string"}}}}}}}}};
   definitions["condition"] = conditionSchema();
-  definitions["controller"] = {
-      {"type", "object"},
-      {"description", "named behaviours (and named arbiters) and the root arbiter"},
-      {"required", {"arbiter"}},
-      {"additionalProperties", false},
-      {"properties",
-       {{"$schema", {{"type", "string"}}},
-        {"doc", {{"type", "string"}}},
-        {"behaviors",
-         {{"type", "object"}, {"additionalProperties", {{"$ref", "#/definitions/node"}}}}},
-        {"arbiter", {{"$ref", "#/definitions/entry"}}}}}};
+  definitions["controller"] = paramSchema(detail::controllerSpec());
   definitions["percept_script"] = perceptScriptSchema();
-  definitions["vehicle"] = {
-      {"type", "object"},
-      {"description", "a vehicle: a controller, optionally with its robot model"},
-      {"required", {"controller"}},
-      {"additionalProperties", false},
-      {"properties",
-       {{"$schema", {{"type", "string"}}},
-        {"name", {{"type", "string"}}},
-        {"description", {{"type", "string"}}},
-        {"robot", {{"type", "string"}, {"description", "robot model file, relative to this one"}}},
-        {"controller", {{"$ref", "#/definitions/controller"}}}}}};
+  definitions["vehicle"] = paramSchema(detail::vehicleSpec());
   return {{"$schema", "http://json-schema.org/draft-07/schema#"},
           {"title", "vehicles configuration"},
           {"description",

@@ -71,7 +71,7 @@ inline constexpr MalformedCase kMalformedCases[] = {
    "/arbiter/transitions/0/to", "the undefined state \"b\"", false},
   {"controller without a root arbiter",
    R"({"behaviors": {"c": {"type": "cruise"}}})",
-   "/arbiter", "the root \"arbiter\"", true},
+   "/arbiter", "the required key \"arbiter\" of a controller (the root arbiter", true},
   {"typo in a controller key",
    R"({"behaviours": {"c": {"type": "cruise"}}, "arbiter": "c"})",
    "/behaviours", "did you mean \"behaviors\"", true},

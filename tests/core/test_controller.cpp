@@ -232,3 +232,23 @@ TEST_CASE("Percept::group finds a group by name among few or many, and names wha
     CHECK_THROWS_AS(p.group("h0"), PerceptError);
   }
 }
+
+TEST_CASE("every node's mistakes are reported at once") {
+  const Registry registry = builtinRegistry();
+  const Json config = Json::parse(R"({
+    "behaviors": {"flee": {"type": "fear", "gian": 1, "gain": 99},
+                  "seek": {"type": "love", "sensor": 3},
+                  "fine": {"type": "cruise"}},
+    "arbiter": {"type": "subsumption", "layers": ["flee", "seek", "fien"]}})");
+  try {
+    Controller::fromJson(config, registry, "c.json");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    std::vector<std::string> pointers = {e.pointer()};
+    for (const ConfigError& m : e.more()) pointers.push_back(m.pointer());
+    CHECK(pointers == std::vector<std::string>{"/behaviors/flee/gian", "/behaviors/flee/gain",
+                                               "/behaviors/seek/sensor", "/arbiter/layers/2"});
+    for (const ConfigError& m : e.more()) CHECK(m.file() == "c.json");
+    CHECK_THAT(e.what(), Contains("(did you mean \"fine\"?)"));
+  }
+}

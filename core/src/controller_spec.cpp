@@ -1,0 +1,38 @@
+// What a vehicle and a controller document may hold at their top level, declared once
+// (core/params.h): Controller::fromJson and controllerFromDocument check a document against
+// them, and Registry::schema generates the "vehicle" and "controller" definitions from them.
+// Each node is checked by its type's parameters (Registry::validate); an arbiter's inputs by the
+// controller's builder.
+#include "controller_spec.h"
+
+namespace vehicles::detail {
+
+const ParamSpec& controllerSpec() {
+  static const ParamSpec spec = param::object(
+      "", "a controller",
+      {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::map(
+           "behaviors",
+           param::json("", nullptr, {{"$ref", "#/definitions/node"}}, "a behaviour or arbiter")
+               .called("a behaviour or arbiter object with a \"type\""),
+           "the named behaviours (and named arbiters), which inputs refer to by name"),
+       param::json("arbiter", nullptr, {{"$ref", "#/definitions/entry"}},
+                   "the root arbiter: an arbiter object, or a behaviour name")},
+      "named behaviours (and named arbiters) and the root arbiter");
+  return spec;
+}
+
+const ParamSpec& vehicleSpec() {
+  static const ParamSpec spec = param::object(
+      "", "a vehicle",
+      {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::string("name", nullptr, "the vehicle's name").mayBeAbsent(),
+       param::string("description", nullptr, "what the vehicle does").mayBeAbsent(),
+       param::string("robot", nullptr, "robot model file, relative to this one").mayBeAbsent(),
+       param::json("controller", nullptr, {{"$ref", "#/definitions/controller"}},
+                   "the vehicle's controller")},
+      "a vehicle: a controller, optionally with its robot model");
+  return spec;
+}
+
+}  // namespace vehicles::detail

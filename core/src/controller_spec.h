@@ -1,0 +1,11 @@
+// The specs of a vehicle's and a controller's top level (private to vehicles::core).
+#pragma once
+
+#include "vehicles/core/params.h"
+
+namespace vehicles::detail {
+
+const ParamSpec& controllerSpec();
+const ParamSpec& vehicleSpec();
+
+}  // namespace vehicles::detail
