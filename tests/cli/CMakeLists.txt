@@ -7,7 +7,7 @@ set(check ${VEHICLES_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py
 foreach(name validate_configs validate_errors list decide decide_errors run_options run_profile
         misspelt validate_robot level_errors warnings integers help_examples outputs_distinct
         outputs_special inputs_special
-        schema_valid schema_accepts_configs schema_rejects_malformed schema_committed reference docs_links readme_claims
+        schema_valid schema_keys schema_accepts_configs schema_rejects_malformed schema_committed reference docs_links readme_claims
         sweep sweep_killed)
   add_test(NAME "cli: ${name}" COMMAND ${check} ${name})
   set_tests_properties("cli: ${name}" PROPERTIES LABELS cli)

@@ -699,6 +699,79 @@ def check_schema_rejects_malformed(opts):
             expect(not v.is_valid(doc), "%s: the schema accepts it" % name)
 
 
+# Reader and schema agree on every key: for each document kind, every property the schema lists
+# (at the top level and one object down) is read by the reader (a wrong value there is refused
+# at that key, not as an unknown key), and a key the schema does not list is refused as unknown.
+SCHEMA_KEY_KINDS = [
+    # (definition, a valid document, keys holding paths to make absolute)
+    ("scenario", "configs/mobbing/world.json", ["robot", "vehicle"]),
+    ("robot_model", "configs/robots/epuck.json", ["base"]),
+    ("experiment", "configs/mobbing/experiment.json", ["scenario"]),
+    ("vehicle", "configs/vehicles/fear_avoid.json", ["robot"]),
+    ("controller", "configs/mobbing/controller.json#/controller", []),
+]
+
+
+def check_schema_keys(opts):
+    schema = schema_of(opts)
+    wrong = {"zz_not_a_key": [1]}  # (a value no property's schema takes as it is)
+
+    def properties(definition):
+        d = schema["definitions"][definition]
+        return d.get("properties", {})
+
+    with tempfile.TemporaryDirectory() as tmp:
+        def validate(doc, name):
+            path = os.path.join(tmp, name + ".json")
+            with open(path, "w") as f:
+                json.dump(doc, f)
+            return run([opts.vehicles, "validate", path], timeout=120)
+
+        walked = 0
+        for definition, source, path_keys in SCHEMA_KEY_KINDS:
+            source, _, inner = source.partition("#/")
+            with open(os.path.join(opts.source, source)) as f:
+                base = json.load(f)
+            if inner:
+                base = base[inner]
+            folder = os.path.dirname(os.path.join(opts.source, source))
+            for key in path_keys:
+                if isinstance(base.get(key), str):
+                    base[key] = os.path.join(folder, base[key])
+            r = validate(base, definition)
+            expect(r.returncode == 0, "%s: the base document fails: %s" % (source, r.stderr))
+            props = properties(definition)
+            expect(props, "the schema's %s lists no properties" % definition)
+            targets = [("/" + k, [k]) for k in props]
+            for k, p in props.items():  # one object down
+                for sub in p.get("properties", {}):
+                    targets.append(("/%s/%s" % (k, sub), [k, sub]))
+            for pointer, path in targets:
+                doc = json.loads(json.dumps(base))
+                at = doc
+                for part in path[:-1]:
+                    at = at.setdefault(part, {})
+                    expect(isinstance(at, dict), "%s: %s is not an object" % (source, part))
+                at[path[-1]] = wrong
+                r = validate(doc, definition)
+                walked += 1
+                lines = r.stderr.splitlines()
+                mine = [l for l in lines if (": at %s" % pointer) in l]
+                expect(r.returncode == 1 and mine,
+                       "%s: a wrong value at %s is not refused there (the reader does not "
+                       "read what the schema lists?):\n%s" % (definition, pointer, r.stderr))
+                expect(not any("the unknown key \"%s\"" % path[-1] in l for l in mine),
+                       "%s: %s is in the schema but the reader calls it unknown:\n%s"
+                       % (definition, pointer, r.stderr))
+            doc = dict(base, zz_unlisted=1)
+            r = validate(doc, definition)
+            expect(r.returncode == 1 and "the unknown key \"zz_unlisted\"" in r.stderr,
+                   "%s: a key the schema does not list is not refused: %s"
+                   % (definition, r.stderr))
+        expect(walked >= 60, "only %d keys walked" % walked)
+        print("%d keys walked" % walked)
+
+
 def check_schema_committed(opts):
     path = os.path.join(opts.source, "schema", "vehicles.schema.json")
     with open(path) as text:
