@@ -122,7 +122,9 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
 
   auto* validate = app.add_subcommand(
       "validate", "check files of any kind (vehicles, robot models, scenarios, experiments, ...)");
-  validate->add_option("FILE", v->files, "JSON files")->required()->check(CLI::ExistingFile);
+  // (no existence check here: a file that cannot be read is reported with the others, each in
+  // turn, and the exit status is 1)
+  validate->add_option("FILE", v->files, "JSON files")->required();
   validate
       ->add_option("--robot", v->validate_robot,
                    "a robot model file: check that the vehicles read only its sensor groups")

@@ -51,13 +51,31 @@ class Builder : public BuildContext {
       groups = arbiter->sensorGroups();
       nodes_[id].arbiter = std::move(arbiter);
     }
+    // Where each group is named: the node's "sensor" key, or one of a condition's inside it.
     for (const std::string& g : groups) {
-      const bool named_by_sensor = object.is_object() && object.contains("sensor") &&
-                                   object["sensor"].is_string() && object["sensor"] == g;
-      nodes_[id].group_pointers.emplace_back(
-          g, (named_by_sensor ? where / "sensor" : where).to_string());
+      nodes_[id].group_pointers.emplace_back(g, sensorKey(object, g, where).to_string());
     }
     building_.pop_back();
+  }
+
+  // The pointer of the first "sensor" key naming group in value (depth first), or where.
+  static JsonPointer sensorKey(const Json& value, const std::string& group,
+                               const JsonPointer& where) {
+    if (value.is_object()) {
+      const auto it = value.find("sensor");
+      if (it != value.end() && it->is_string() && *it == group) return where / "sensor";
+      for (const auto& item : value.items()) {
+        if (!item.value().is_structured()) continue;
+        const JsonPointer at = sensorKey(item.value(), group, where / item.key());
+        if (at != where / item.key()) return at;
+      }
+    } else if (value.is_array()) {
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        const JsonPointer at = sensorKey(value[i], group, where / i);
+        if (at != where / i) return at;
+      }
+    }
+    return where;
   }
 
   Input input(const Json& entry, const JsonPointer& where) override {
