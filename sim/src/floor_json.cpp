@@ -2,7 +2,6 @@
 
 #include <numbers>
 
-#include "json_read.h"
 #include "numbers.h"
 
 namespace vehicles::sim::detail {
