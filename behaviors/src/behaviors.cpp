@@ -54,6 +54,28 @@ std::vector<std::vector<double>> poseWeights(const SensorGroup& group, bool cros
 
 Wiring::Wiring(WiringDef def) : def_(std::move(def)), group_(def_.sensor) {}
 
+std::optional<Behavior::GroupMisfit> Wiring::misfit(const std::string& group,
+                                                    std::size_t sensors) const {
+  if (group != def_.sensor || !def_.weights) return std::nullopt;
+  const auto& weights = *def_.weights;
+  if (weights.size() == 2 && weights[0].size() == sensors && weights[1].size() == sensors) {
+    return std::nullopt;
+  }
+  // "2 rows of 2", or "2 rows of 3, 2" when they differ
+  std::string shape =
+      std::to_string(weights.size()).append(weights.size() == 1 ? " row of " : " rows of ");
+  const bool same = std::all_of(weights.begin(), weights.end(),
+                                [&](const auto& row) { return row.size() == weights[0].size(); });
+  for (std::size_t r = 0; r < (same ? std::min<std::size_t>(1, weights.size()) : weights.size());
+       ++r) {
+    shape.append(r ? ", " : "").append(std::to_string(weights[r].size()));
+  }
+  return GroupMisfit{"weights",
+                     "2 rows of " + std::to_string(sensors) +
+                         " weights (the size of sensor group \"" + def_.sensor + "\")",
+                     shape};
+}
+
 Proposal Wiring::step(const Percept& percept) {
   const SensorGroup& g = percept.group(group_);
   const std::size_t n = g.size();

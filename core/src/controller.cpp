@@ -237,6 +237,21 @@ std::vector<Controller::GroupReader> Controller::groupReaders() const {
   return out;
 }
 
+std::optional<Controller::GroupMisfit> Controller::groupMisfit(
+    const std::function<std::size_t(const std::string&)>& sensors) const {
+  for (const auto& node : impl_->nodes) {
+    if (!node.behavior) continue;
+    for (const auto& [group, pointer] : node.group_pointers) {
+      if (auto m = node.behavior->misfit(group, sensors(group))) {
+        return GroupMisfit{{group, node.name, (node.where / m->key).to_string()},
+                           std::move(m->expected),
+                           std::move(m->found)};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 std::size_t Controller::messagesPerTick() const {
   std::size_t most = 0;
   for (const auto& node : impl_->nodes) {

@@ -23,7 +23,17 @@ std::vector<std::string> groupNames(const RobotModel& model) {
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
                        const std::string& file, const std::string& prefix) {
   const auto r = missingSensorGroup(controller, model);
-  if (!r) return;
+  if (!r) {
+    // Every group is there; each behaviour must also fit its group's size.
+    const auto m = controller.groupMisfit(
+        [&](const std::string& group) { return model.group(group)->sensors.size(); });
+    if (m) {
+      throw ConfigError(file, prefix + m->reader.pointer, m->expected,
+                        m->found + ", for robot model \"" + model.name + "\", read by \"" +
+                            m->reader.node + "\"");
+    }
+    return;
+  }
   const std::vector<std::string> have = groupNames(model);
   const std::string close = closestMatch(r->group, have);
   throw ConfigError(file, prefix + r->pointer,

@@ -46,6 +46,7 @@ class Wiring : public Behavior {
   explicit Wiring(WiringDef def);
   Proposal step(const Percept& percept) override;
   std::vector<std::string> sensorGroups() const override { return {def_.sensor}; }
+  std::optional<GroupMisfit> misfit(const std::string& group, std::size_t sensors) const override;
   const WiringDef& def() const { return def_; }
 
  private:

@@ -2,7 +2,9 @@
 // Each tick every node on the active path is evaluated once; the root's result is the command.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +60,15 @@ class Controller {
     std::string pointer;
   };
   std::vector<GroupReader> groupReaders() const;
+  // The first behaviour that cannot read one of its groups at the size sensors(group) gives
+  // (Behavior::misfit), with the pointer of its key at fault.
+  struct GroupMisfit {
+    GroupReader reader;  // reader.pointer: the key at fault
+    std::string expected;
+    std::string found;
+  };
+  std::optional<GroupMisfit> groupMisfit(
+      const std::function<std::size_t(const std::string&)>& sensors) const;
   // The most messages the controller may send in one tick (summed over its arbiters).
   std::size_t messagesPerTick() const;
   // The names behind a decision's indices, for writing: a node's name ("" for kNoNode), and a
