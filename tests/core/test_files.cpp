@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -149,4 +150,35 @@ TEST_CASE("percept script errors point at the tick", "[files]") {
   CHECK(pointerOf(R"({"ligth": [0.1, 0.2]})") == "/ticks/0/ligth");        // unknown group
   CHECK(pointerOf(R"({"repeat": 0})") == "/ticks/0/repeat");
   CHECK(pointerOf(R"({"inbox": [{"payload": "x", "sendr": 1}]})") == "/ticks/0/inbox/0/sendr");
+  CHECK(pointerOf(R"({"repeat": 2.5})") == "/ticks/0/repeat");  // not an integer (was taken as 2)
+  CHECK(pointerOf(R"({"raw": {"ligth": [1, 2]}})") == "/ticks/0/raw/ligth");
+  CHECK(pointerOf(R"({"raw": {"light": [1]}})") == "/ticks/0/raw/light");
+  CHECK(pointerOf(R"({"inbox": [{"payload": "x", "sender": 1.5}]})") == "/ticks/0/inbox/0/sender");
+}
+
+TEST_CASE("percept script errors are reported all at once, with defaults filled", "[files]") {
+  const Json script = Json::parse(R"({
+    "dt_s": 0, "robot_id": -1,
+    "groups": {"light": {"yaw_rad": [0.5, -0.5], "x_m": [0.1]}, "ir": {"y_m": [0]}},
+    "ticks": [{"light": [0.1, 2], "repeat": 2.5}, {"ligth": [0, 0]}]})");
+  try {
+    perceptsFromScript(script, "s.json");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK(e.file() == "s.json");
+    std::vector<std::string> pointers = {e.pointer()};
+    for (const ConfigError& m : e.more()) pointers.push_back(m.pointer());
+    std::sort(pointers.begin(), pointers.end());
+    CHECK(pointers == std::vector<std::string>{"/dt_s", "/groups/ir/yaw_rad", "/robot_id",
+                                               "/ticks/0/light/1", "/ticks/0/repeat",
+                                               "/ticks/1/ligth"});
+    CHECK_THAT(e.what(), Contains("at /ticks/0/repeat: expected an integer in [1, 1000000], "
+                                  "found the number 2.5"));
+  }
+  // Defaults: dt_s 0.032, robot id and seed 0, one tick a repeat, no groups.
+  const auto percepts = perceptsFromScript(Json::parse(R"({"ticks": [{}, {"repeat": 3.0}]})"), "");
+  REQUIRE(percepts.size() == 4);
+  CHECK(percepts[3].time_s == Approx(0.096));
+  CHECK(percepts[0].robot_id == 0);
+  CHECK(percepts[0].groups.size() == 0);
 }

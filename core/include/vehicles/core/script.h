@@ -7,7 +7,9 @@
 //
 // A tick sets the values of the groups it names (the others keep their previous values, 0 at
 // first), and optionally "raw": {"light": [...]} (default: raw = value). Its inbox holds only in
-// that tick. "repeat": n runs the same tick n times. Time is tick index x dt_s.
+// that tick. "repeat": n (an integer, at least 1) runs the same tick n times. Time is tick index
+// x dt_s. What a script may hold is declared once (core/src/script_spec.cpp): the reader checks
+// a script against it and the schema is generated from it.
 #pragma once
 
 #include <string>
@@ -18,7 +20,10 @@
 
 namespace vehicles {
 
-// Expands a script into one percept per tick. Throws ConfigError naming file and pointer.
+// Expands a script into one percept per tick. Throws ConfigError (ConfigError::all) of every
+// mistake, each at its JSON pointer in file: a value of the wrong type or out of range, an
+// unknown key (with the closest one suggested), a tick naming a group not declared, values not
+// one per sensor of their group.
 std::vector<Percept> perceptsFromScript(const Json& script, const std::string& file);
 
 // The JSON Schema (draft-07) of a percept script.
