@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../../experiment/src/analysis_spec.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/stats.h"
 
@@ -516,13 +517,81 @@ TEST_CASE("stats: an analysis spec reads from JSON and errors name the pointer")
   CHECK_THAT(error(R"({"dv": "p", "within": ["a"], "subject": "s", "contrast": []})"),
              Catch::Contains("/analysis/0/contrast") && Catch::Contains("did you mean"));
   CHECK_THAT(error(R"({"dv": "p", "within": [], "subject": "s"})"),
-             Catch::Contains("exp.json: at /analysis/0/within: expected a non-empty array"));
+             Catch::Contains("exp.json: at /analysis/0/within: expected an array of factor names, "
+                             "at least 1"));
   CHECK_THAT(error(R"({"dv": "p", "within": ["a"], "subject": "s",
                        "contrasts": [{"factor": "a", "type": "polynomial"}]})"),
              Catch::Contains("/analysis/0/contrasts/0/type"));
   CHECK_THAT(error(R"({"dv": "p", "within": ["a"], "subject": "s", "levels": {"b": ["1"]}})"),
              Catch::Contains("/analysis/0/levels/b"));
   CHECK_THAT(error(R"({"within": ["a"], "subject": "s"})"), Catch::Contains("\"dv\""));
+  // What ties values together: a contrast on a factor that is not within, weights that do not
+  // sum to 0, weights with another type, a term contrast that is also an interaction.
+  CHECK_THAT(error(R"({"dv": "p", "within": ["range"], "subject": "s",
+                       "contrasts": [{"factor": "rnage"}]})"),
+             Catch::Contains("at /analysis/0/contrasts/0/factor: expected one of the within "
+                             "factors: range, found \"rnage\" (did you mean \"range\"?)"));
+  CHECK_THAT(error(R"({"dv": "p", "within": ["a"], "subject": "s",
+                       "contrasts": [{"factor": "a", "weights": [1, 1]}]})"),
+             Catch::Contains("at /analysis/0/contrasts/0/weights: expected weights that sum to 0"));
+  CHECK_THAT(error(R"({"dv": "p", "within": ["a"], "subject": "s",
+                       "contrasts": [{"factor": "a", "type": "adjacent", "weights": [1, -1]}]})"),
+             Catch::Contains("/analysis/0/contrasts/0/weights: expected \"weights\" exactly"));
+  CHECK_THAT(error(R"({"dv": "p", "within": ["a", "b"], "subject": "s",
+                       "contrasts": [{"factor": "a", "interaction": [{"factor": "a"},
+                                                                     {"factor": "b"}]}]})"),
+             Catch::Contains("at /analysis/0/contrasts/0: expected a contrast with \"factor\" or "
+                             "with \"interaction\""));
+}
+
+TEST_CASE("stats: every mistake of an analysis spec is reported at once") {
+  try {
+    anovaSpecsFromJson(Json::parse(R"([{"dv": "p", "within": "a,b", "subject": "s"},
+        {"dv": "p", "within": ["a"], "subject": 3,
+         "contrasts": [{"factor": "a", "type": "vs-control"}, {"factr": "a"}]}])"),
+                       "exp.json", "/analysis");
+    FAIL("no error");
+  } catch (const vehicles::ConfigError& e) {
+    const std::string text = e.what();
+    CHECK(e.file() == "exp.json");
+    CHECK_THAT(text, Catch::Contains("at /analysis/0/within: expected an array of factor names"));
+    CHECK_THAT(text, Catch::Contains("at /analysis/1/subject: expected a string"));
+    CHECK_THAT(text, Catch::Contains("at /analysis/1/contrasts/0/type: expected one of helmert, "
+                                     "adjacent, vs_control, weights, found the string "
+                                     "\"vs-control\" (did you mean \"vs_control\"?)"));
+    CHECK_THAT(text, Catch::Contains("at /analysis/1/contrasts/1/factr"));
+    CHECK(e.more().size() == 3);
+  }
+  // A weight that is not a number: a type the spec holds.
+  CHECK_THROWS_WITH(anovaSpecFromJson(Json::parse(R"({"dv": "p", "within": ["a"], "subject": "s",
+                                        "contrasts": [{"factor": "a", "weights": [1, "x"]}]})"),
+                                      "exp.json", ""),
+                    Catch::Contains("at /contrasts/0/weights/1: expected a finite number"));
+}
+
+TEST_CASE("stats: a contrast that does not fit the data is said where the spec writes it") {
+  const std::string csv = "world,range,y\n1,inf,1\n1,0.1,2\n2,inf,2\n2,0.1,4\n3,inf,1\n3,0.1,5\n";
+  const CsvTable table = parseCsv(csv, "runs.csv");
+  const auto error = [&](const char* contrast) {
+    const std::string text = std::string(R"({"analysis": [{"dv": "y", "within": ["range"],
+        "subject": "world", "contrasts": [)") +
+                             contrast + "]}]}";
+    const AnovaSpec spec =
+        anovaSpecsFromJson(Json::parse(text)["analysis"], "exp.json", "/analysis")[0];
+    try {
+      rmAnova(table, spec);
+    } catch (const vehicles::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error(R"({"factor": "range", "type": "vs_control", "control": "infinite"})"),
+             Catch::Contains("exp.json: at /analysis/0/contrasts/0/control: expected one of the "
+                             "levels of range in runs.csv: inf, 0.1, found \"infinite\""));
+  CHECK_THAT(error(R"({"factor": "range", "weights": [1, -0.5, -0.5]})"),
+             Catch::Contains("exp.json: at /analysis/0/contrasts/0/weights: expected one weight "
+                             "per level of range in runs.csv (2: inf, 0.1), found 3 weights"));
+  CHECK(error(R"({"factor": "range", "type": "vs_control", "control": "0.1"})") == "no error");
 }
 
 TEST_CASE("stats: descriptives give mean, SD, n and the t-based 95% CI") {
@@ -555,4 +624,41 @@ TEST_CASE("stats: the text tables hold every section and the JSON every effect")
   CHECK(j["effects"][1]["effect"] == "range");
   CHECK(j["effects"][1]["F"].get<double>() == Approx(410.1525470599782).epsilon(1e-9));
   CHECK(j["contrasts"].size() == kReferenceContrasts.size());
+}
+
+TEST_CASE("stats: an experiment's analysis is checked against its measures and factors") {
+  Experiment e;
+  e.factors = {{"range", {{"inf", {}, {}}, {"0.1", {}, {}}}}, {"group_size", {{"10", {}, {}}}}};
+  e.metric_measures = {{{"participation", "", {}}, {"outcome", "", {"mob", "flee"}}}};
+  const auto errors = [&](const char* text) {
+    const AnovaSpec a = anovaSpecFromJson(Json::parse(text), "exp.json", "/analysis/0");
+    vehicles::ErrorList list;
+    vehicles::experiment::detail::checkAnalysisAgainst(a, e, list);
+    try {
+      list.throwIfAny();
+    } catch (const vehicles::ConfigError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(errors(R"({"dv": "participation", "within": ["range", "replicate"], "subject": "world",
+                   "contrasts": [{"factor": "range", "type": "vs_control", "control": "inf"}]})") ==
+        "no error");
+  const std::string all = errors(R"({"dv": "participaton", "within": ["range", "groupsize"],
+      "subject": "wrld", "levels": {"range": ["inf", "0.2"]},
+      "contrasts": [{"factor": "range", "type": "vs_control", "control": "infinite"},
+                    {"factor": "range", "weights": [1, -0.5, -0.5]}]})");
+  CHECK_THAT(all, Catch::Contains("exp.json: at /analysis/0/dv: expected a numeric measure of the "
+                                  "metrics: participation, found \"participaton\" (did you mean "
+                                  "\"participation\"?)"));
+  CHECK_THAT(all, Catch::Contains("at /analysis/0/within/1: expected a factor of the experiment "
+                                  "(or replicate): range, group_size, replicate, found "
+                                  "\"groupsize\" (did you mean \"group_size\"?)"));
+  CHECK_THAT(all, Catch::Contains("at /analysis/0/subject: expected a column of runs.csv"));
+  CHECK_THAT(all, Catch::Contains("at /analysis/0/levels/range/1: expected a level of range: inf, "
+                                  "0.1, found \"0.2\""));
+  CHECK_THAT(all, Catch::Contains("at /analysis/0/contrasts/0/control: expected one of the levels "
+                                  "of range: inf, 0.2, found \"infinite\""));
+  CHECK_THAT(all, Catch::Contains("at /analysis/0/contrasts/1/weights: expected one weight per "
+                                  "level of range (2: inf, 0.2), found 3 weights"));
 }

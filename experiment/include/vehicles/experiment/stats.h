@@ -86,6 +86,10 @@ struct ContrastTerm {
   ContrastKind kind = ContrastKind::Helmert;
   std::vector<double> weights;  // Weights only: one per level, in level order
   std::string control;          // VsControl only: "" for the first level
+  // Where the term is written in AnovaSpec::file (its JSON pointer), "" when in no document:
+  // what only the data can tell (a control that is not a level, a weight per level) is said
+  // there.
+  std::string pointer;
 };
 
 // A planned contrast, or a set of them (a named kind expands to one contrast per comparison).
@@ -107,6 +111,8 @@ struct AnovaSpec {
   std::vector<std::string> within;  // within-subject factor columns, in table order
   LevelOrder levels;                // explicit level orders (others: first appearance)
   std::vector<ContrastSpec> contrasts;
+  // The document the spec was read from and its JSON pointer there ("" when from none).
+  std::string file, pointer;
 };
 
 // Mauchly's test of sphericity for one effect.
@@ -158,11 +164,13 @@ struct AnovaResult {
 //                  {"interaction": [{"factor": "group_size", "type": "adjacent"},
 //                                   {"factor": "range", "type": "helmert"}]}]}
 // "levels" and "contrasts" are optional; "type" is helmert, adjacent, vs_control or weights
-// (implied by "weights"). Unknown keys and wrong types throw ConfigError(file, pointer, ...).
+// (implied by "weights"). The value is checked against analysisSpec (analysis_spec.h) and then
+// for what ties its values together (a level order or contrast on a within factor, weights
+// summing to 0, ...): every mistake at once, ConfigError(file, pointer, ...) (ConfigError::all).
 AnovaSpec anovaSpecFromJson(const nlohmann::json& value, const std::string& file,
                             const std::string& pointer);
 // Reads an experiment file's "analysis" entry: an array of analyses (or a single analysis
-// object), at pointer (e.g. "/analysis").
+// object), at pointer (e.g. "/analysis"); every mistake of every analysis at once.
 std::vector<AnovaSpec> anovaSpecsFromJson(const nlohmann::json& value, const std::string& file,
                                           const std::string& pointer);
 // The spec as JSON, in the form anovaSpecFromJson reads.
@@ -178,7 +186,9 @@ ContrastSpec parseContrast(const std::string& text);
 // Runs the analysis. Throws std::runtime_error naming the file (and line where there is one) for
 // a missing column, a non-numeric dv, a subject without a record in some cell ("subject world=3
 // has no record for range=0.1, group_size=3"), two records for one subject and cell, a factor
-// with one level, fewer than two subjects, or a contrast that does not fit the factors.
+// with one level, fewer than two subjects, or a contrast that does not fit the factors (a
+// contrast read from a document: ConfigError at its pointer in spec.file, e.g. a control that
+// is not a level of the data, or weights not one per level).
 AnovaResult rmAnova(const CsvTable& table, const AnovaSpec& spec);
 
 // SPSS-style text: descriptives, Mauchly's test, tests of within-subjects effects (sphericity
