@@ -11,11 +11,36 @@ namespace vehicles {
 
 namespace {
 
-const std::vector<std::string> kDiscriminators = {"received", "sent", "sensor", "in_state_for_s",
-                                                  "flag",     "all",  "any",    "not"};
-const std::vector<std::string> kStatistics = {"max_above",   "max_below",  "mean_above",
-                                              "mean_below",  "left_above", "left_below",
-                                              "right_above", "right_below"};
+// The keys of each kind of condition, as conditionKinds declares them (the first names it).
+const std::vector<std::vector<std::string>>& conditionKeys() {
+  static const std::vector<std::vector<std::string>> keys = [] {
+    std::vector<std::vector<std::string>> out;
+    for (const TypeInfo& kind : conditionKinds()) {
+      std::vector<std::string> names;
+      for (const ParamSpec& p : kind.params) names.push_back(p.name);
+      out.push_back(std::move(names));
+    }
+    return out;
+  }();
+  return keys;
+}
+
+const std::vector<std::string>& kindKeys(const std::string& kind) {
+  for (const auto& keys : conditionKeys()) {
+    if (keys.front() == kind) return keys;
+  }
+  throw std::logic_error("no condition kind \"" + kind + "\"");
+}
+
+// The key that names each kind.
+const std::vector<std::string>& discriminators() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& keys : conditionKeys()) out.push_back(keys.front());
+    return out;
+  }();
+  return names;
+}
 
 class Received : public Condition {
  public:
@@ -163,10 +188,10 @@ OutgoingMessage readMessage(const Json& v, const JsonPointer& where) {
 
 std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& where) {
   const std::string what =
-      "a condition: an object with one of the keys " + joinNames(kDiscriminators);
+      "a condition: an object with one of the keys " + joinNames(discriminators());
   requireObject(value, where, what);
   std::string kind;
-  for (const auto& key : kDiscriminators) {
+  for (const auto& key : discriminators()) {
     if (!value.contains(key)) continue;
     if (!kind.empty()) {
       throw ConfigError("", (where / key).to_string(),
@@ -177,37 +202,36 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
   }
   if (kind.empty()) {
     if (value.empty()) throw ConfigError("", where.to_string(), what, describe(value));
-    rejectUnknownKeys(value, where, kDiscriminators, "a condition");
+    rejectUnknownKeys(value, where, discriminators(), "a condition");
   }
   const JsonPointer at = where / kind;
   const Json& arg = value[kind];
 
   if (kind == "received") {
-    rejectUnknownKeys(value, where, {"received", "channel"}, "a \"received\" condition");
+    rejectUnknownKeys(value, where, kindKeys(kind), "a \"received\" condition");
     const int channel =
         value.contains("channel") ? readChannel(value["channel"], where / "channel") : -1;
     return std::make_unique<Received>(Symbol(nonEmptyString(arg, at, "a payload string")), channel);
   }
   if (kind == "sent") {
-    rejectUnknownKeys(value, where, {"sent"}, "a \"sent\" condition");
+    rejectUnknownKeys(value, where, kindKeys(kind), "a \"sent\" condition");
     return std::make_unique<Sent>(Symbol(nonEmptyString(arg, at, "a payload string")));
   }
   if (kind == "flag") {
-    rejectUnknownKeys(value, where, {"flag"}, "a \"flag\" condition");
+    rejectUnknownKeys(value, where, kindKeys(kind), "a \"flag\" condition");
     return std::make_unique<FlagSet>(Symbol(nonEmptyString(arg, at, "a flag name")));
   }
   if (kind == "in_state_for_s") {
-    rejectUnknownKeys(value, where, {"in_state_for_s"}, "an \"in_state_for_s\" condition");
+    rejectUnknownKeys(value, where, kindKeys(kind), "an \"in_state_for_s\" condition");
     return std::make_unique<InStateFor>(
         readNumber(arg, at, 0.0, std::numeric_limits<double>::infinity()));
   }
   if (kind == "sensor") {
-    std::vector<std::string> allowed = kStatistics;
-    allowed.insert(allowed.begin(), "sensor");
-    rejectUnknownKeys(value, where, allowed, "a \"sensor\" condition");
+    rejectUnknownKeys(value, where, kindKeys(kind), "a \"sensor\" condition");
+    const std::vector<std::string> statistics(kindKeys(kind).begin() + 1, kindKeys(kind).end());
     const std::string group = nonEmptyString(arg, at, "a sensor group name");
     std::string stat;
-    for (const auto& key : kStatistics) {
+    for (const auto& key : statistics) {
       if (!value.contains(key)) continue;
       if (!stat.empty()) {
         throw ConfigError("", (where / key).to_string(), "one statistic per sensor condition",
@@ -216,7 +240,7 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
       stat = key;
     }
     if (stat.empty()) {
-      throw ConfigError("", where.to_string(), "one of the keys " + joinNames(kStatistics),
+      throw ConfigError("", where.to_string(), "one of the keys " + joinNames(statistics),
                         "none of them");
     }
     const double level = readNumber(value[stat], where / stat, 0.0, 1.0);
@@ -228,7 +252,7 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
     return std::make_unique<SensorThreshold>(group, s, stat.ends_with("_above"), level);
   }
   // all / any / not
-  rejectUnknownKeys(value, where, {kind}, "an \"" + kind + "\" condition");
+  rejectUnknownKeys(value, where, kindKeys(kind), "an \"" + kind + "\" condition");
   std::vector<std::unique_ptr<Condition>> parts;
   if (kind == "not") {
     parts.push_back(parseCondition(arg, at));
@@ -265,111 +289,6 @@ Actions parseActions(const Json& object, const JsonPointer& where) {
   if (auto it = object.find("set"); it != object.end()) a.set = readNames(*it, where / "set");
   if (auto it = object.find("clear"); it != object.end()) a.clear = readNames(*it, where / "clear");
   return a;
-}
-
-namespace {
-
-// The parameter without its default: required, or (optional) one that may be left out.
-ParamSpec withoutDefault(ParamSpec p, bool optional) {
-  p.default_value = nullptr;
-  p.optional = optional;
-  return p;
-}
-
-}  // namespace
-
-std::vector<TypeInfo> conditionKinds() {
-  const auto kind = [](std::string name, std::string doc, std::vector<ParamSpec> params) {
-    return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = std::move(params)};
-  };
-  std::vector<ParamSpec> sensor = {param::string("sensor", Json(), "the sensor group read")};
-  for (const auto& stat : kStatistics) {
-    sensor.push_back(withoutDefault(
-        param::number(stat, 0.0, 0.0, 1.0, "threshold of the statistic, strict (give exactly one)"),
-        true));
-  }
-  ParamSpec channel = param::integer("channel", -1, -1, 1000000, "only this channel; -1 any");
-  return {
-      kind("received", "a message with this payload is in this tick's inbox",
-           {param::string("received", Json(), "the payload"), channel}),
-      kind("sent", "this robot has sent the payload before (in an earlier action)",
-           {param::string("sent", Json(), "the payload")}),
-      kind("sensor",
-           "a statistic of the group's normalised values is above / below a level: max, mean, "
-           "left (max over y > 0 sensors), right (max over y < 0)",
-           sensor),
-      kind("in_state_for_s", "the state machine has been in its state for at least this long",
-           {withoutDefault(
-               param::number("in_state_for_s", 0.0, 0.0, std::numeric_limits<double>::infinity(),
-                             "time in the current state, s"),
-               false)}),
-      kind("flag", "the flag is set", {param::string("flag", Json(), "the flag's name")}),
-      kind("all", "every condition of the array holds",
-           {param::json("all", Json(), Json::object(), "a non-empty array of conditions")}),
-      kind("any", "some condition of the array holds",
-           {param::json("any", Json(), Json::object(), "a non-empty array of conditions")}),
-      kind("not", "the condition does not hold",
-           {param::json("not", Json(), Json::object(), "a condition")}),
-  };
-}
-
-std::vector<TypeInfo> actionKinds() {
-  const auto kind = [](std::string name, std::string doc, ParamSpec param) {
-    return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = {std::move(param)}};
-  };
-  // (in this order on a transition or a "while" rule: send, set, clear)
-  return {kind("send", "sends messages (first of the three actions)",
-               param::json("send", Json(), Json::object(),
-                           "a payload, {\"payload\": p, \"channel\": n} (channel 1 by "
-                           "default), or an array of them")),
-          kind("set", "sets flags (after send)",
-               param::json("set", Json(), Json::object(), "a flag name or an array of them")),
-          kind("clear", "clears flags (after set)",
-               param::json("clear", Json(), Json::object(), "a flag name or an array of them"))};
-}
-
-Json conditionSchema() {
-  const Json ref = {{"$ref", "#/definitions/condition"}};
-  const Json name = {{"type", "string"}, {"minLength", 1}};
-  auto only = [](Json properties, std::vector<std::string> required) {
-    return Json{{"type", "object"},
-                {"properties", std::move(properties)},
-                {"required", std::move(required)},
-                {"additionalProperties", false}};
-  };
-  Json sensor_props = {{"sensor", name}};
-  Json stat_choices = Json::array();
-  for (const auto& stat : kStatistics) {
-    sensor_props[stat] = {{"type", "number"}, {"minimum", 0}, {"maximum", 1}};
-    stat_choices.push_back({{"required", {stat}}});
-  }
-  Json sensor = only(sensor_props, {"sensor"});
-  sensor["oneOf"] = stat_choices;
-  return {{"description", "a condition (see docs/architecture.md#conditions-and-actions)"},
-          {"oneOf",
-           {only({{"received", name}, {"channel", {{"type", "integer"}, {"minimum", -1}}}},
-                 {"received"}),
-            only({{"sent", name}}, {"sent"}), only({{"flag", name}}, {"flag"}),
-            only({{"in_state_for_s", {{"type", "number"}, {"minimum", 0}}}}, {"in_state_for_s"}),
-            sensor, only({{"all", {{"type", "array"}, {"minItems", 1}, {"items", ref}}}}, {"all"}),
-            only({{"any", {{"type", "array"}, {"minItems", 1}, {"items", ref}}}}, {"any"}),
-            only({{"not", ref}}, {"not"})}}};
-}
-
-Json actionProperties() {
-  const Json name = {{"type", "string"}, {"minLength", 1}};
-  const Json message = {
-      {"anyOf",
-       {name,
-        {{"type", "object"},
-         {"required", {"payload"}},
-         {"additionalProperties", false},
-         {"properties",
-          {{"payload", name}, {"channel", {{"type", "integer"}, {"minimum", 0}}}}}}}}};
-  const Json names = {{"anyOf", {name, {{"type", "array"}, {"items", name}}}}};
-  return {{"send", {{"anyOf", {message, {{"type", "array"}, {"items", message}}}}}},
-          {"set", names},
-          {"clear", names}};
 }
 
 }  // namespace vehicles

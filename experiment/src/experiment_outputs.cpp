@@ -2,6 +2,7 @@
 // factor's levels and the analyses, each checked against the metrics and factors.
 #include <algorithm>
 
+#include "analysis_spec.h"
 #include "experiment_reading.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/stats.h"
@@ -128,37 +129,9 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
   }
   if (document.contains("analysis")) {
     e.analyses = anovaSpecsFromJson(document["analysis"], file, "/analysis");
-    const std::vector<std::string> all = runColumns(e);
-    const bool single = document["analysis"].is_object();
-    for (std::size_t i = 0; i < e.analyses.size(); ++i) {
-      const AnovaSpec& a = e.analyses[i];
-      const JsonPointer at = single ? JsonPointer("/analysis") : JsonPointer("/analysis") / i;
-      const MeasureSpec* dv = e.measure(a.dv);
-      if (!dv || !dv->categories.empty()) {
-        const std::vector<std::string> known = numericMeasures(e);
-        throw ConfigError("", (at / "dv").to_string(),
-                          "a numeric measure of the metrics: " + joinNames(known),
-                          "\"" + a.dv + "\"" + suggestion(a.dv, known));
-      }
-      auto isColumn = [&](const std::string& c) {
-        return std::find(all.begin(), all.end(), c) != all.end();
-      };
-      if (!isColumn(a.subject)) {
-        throw ConfigError("", (at / "subject").to_string(), "a column of runs.csv (e.g. world)",
-                          "\"" + a.subject + "\"");
-      }
-      for (std::size_t k = 0; k < a.within.size(); ++k) {
-        bool is_factor = a.within[k] == "replicate";
-        for (const Factor& f : e.factors) is_factor = is_factor || f.name == a.within[k];
-        if (!is_factor) {
-          std::vector<std::string> known = {"replicate"};
-          for (const Factor& f : e.factors) known.push_back(f.name);
-          throw ConfigError("", (at / "within" / k).to_string(),
-                            "a factor of the experiment (or replicate): " + joinNames(known),
-                            "\"" + a.within[k] + "\"" + suggestion(a.within[k], known));
-        }
-      }
-    }
+    ErrorList errors;
+    for (const AnovaSpec& a : e.analyses) checkAnalysisAgainst(a, e, errors);
+    errors.throwIfAny();
   }
 }
 

@@ -2,6 +2,7 @@
 // a document against it before reading, and experimentSchema generates the JSON Schema from it.
 // A factor's levels, the metrics and the analyses are checked by their own readers (a level may
 // be any value; a metric by its registry; an analysis by stats).
+#include "analysis_spec.h"
 #include "experiment_reading.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/sim/scenario.h"
@@ -80,15 +81,13 @@ ParamSpec experimentSpec(const MetricRegistry& metrics) {
                           .mayBeAbsent(),
                       names("measures", "the numeric measures compared (default: all)")},
                      "paired comparisons of one factor's levels against a baseline"),
-       param::json("analysis", nullptr, {{"type", {"object", "array"}}},
-                   "repeated-measures ANOVAs of runs.csv (one object or a list)")
-           .mayBeAbsent(),
-       param::object("record", "the record entry",
-                     {param::choice("events", "all", {"all", "states", "none"},
-                                    "the events kept of each run"),
-                      param::boolean("details", record.details,
-                                     "keep each run's per-robot details")},
-                     "what a sweep keeps of each run besides its measures")},
+       analysesSpec("analysis"),
+       param::object(
+           "record", "the record entry",
+           {param::choice("events", "all", {"all", "states", "none"},
+                          "the events kept of each run"),
+            param::boolean("details", record.details, "keep each run's per-robot details")},
+           "what a sweep keeps of each run besides its measures")},
       "an experiment: a base scenario, factors, worlds, metrics");
 }
 
