@@ -37,9 +37,17 @@ std::string typeName(const ParamSpec& p) {
       return "matrix";
     case ParamType::Json:
       return "json";
-    default:  // (the kinds that nest other specs: objects, arrays, maps, alternatives)
-      return "json";
+    case ParamType::Object:
+    case ParamType::Variant:
+      return "object";
+    case ParamType::Array:
+      return "array";
+    case ParamType::Map:
+      return "object of names";
+    case ParamType::AnyOf:
+      return "one of several";
   }
+  return "?";
 }
 
 std::string rangeText(const ParamSpec& p) {

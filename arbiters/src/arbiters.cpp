@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "state_machine_spec.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/errors.h"
 
@@ -314,31 +315,19 @@ std::unique_ptr<Arbiter> makeStateMachine(const Params& p, BuildContext& ctx) {
   // States.
   const Json& states_json = p.json("states");
   const JsonPointer states_at = p.at("states");
-  if (!states_json.is_object() || states_json.empty()) {
-    throw ConfigError("", states_at.to_string(), "an object of named states",
+  if (states_json.empty()) {
+    throw ConfigError("", states_at.to_string(), "an object of named states (at least one)",
                       describe(states_json));
   }
   std::vector<State> states;
   for (const auto& item : states_json.items()) {
     const JsonPointer at = states_at / item.key();
-    const Json& s = item.value();
-    requireObject(s, at, "a state object with an \"arbiter\"");
-    rejectUnknownKeys(s, at, {"arbiter", "while", "doc"}, "a state");
-    if (!s.contains("arbiter")) {
-      throw ConfigError("", (at / "arbiter").to_string(),
-                        "the state's \"arbiter\" (an arbiter object or a behaviour name)",
-                        "no such key");
-    }
+    const Json& s = item.value();  // (checked against statesSpec)
     State state{item.key(), ctx.input(s["arbiter"], at / "arbiter"), {}};
     if (s.contains("while")) {
       const Json& rules = s["while"];
-      if (!rules.is_array()) {
-        throw ConfigError("", (at / "while").to_string(), "an array of rules", describe(rules));
-      }
       for (std::size_t i = 0; i < rules.size(); ++i) {
         const JsonPointer rat = at / "while" / i;
-        requireObject(rules[i], rat, "a rule object {\"when\": ..., \"send\": ...}");
-        rejectUnknownKeys(rules[i], rat, {"when", "send", "set", "clear", "doc"}, "a rule");
         Rule rule;
         if (rules[i].contains("when")) rule.when = parseCondition(rules[i]["when"], rat / "when");
         rule.actions = parseActions(rules[i], rat);
@@ -357,20 +346,9 @@ std::unique_ptr<Arbiter> makeStateMachine(const Params& p, BuildContext& ctx) {
   std::vector<Transition> transitions;
   const Json& list = p.json("transitions");
   const JsonPointer list_at = p.at("transitions");
-  if (!list.is_array()) {
-    throw ConfigError("", list_at.to_string(), "an array of transitions", describe(list));
-  }
-  for (std::size_t i = 0; i < list.size(); ++i) {
+  for (std::size_t i = 0; i < list.size(); ++i) {  // (checked against transitionsSpec)
     const JsonPointer at = list_at / i;
     const Json& t = list[i];
-    requireObject(t, at, "a transition {\"from\", \"to\", \"when\"}");
-    rejectUnknownKeys(t, at, {"from", "to", "when", "send", "set", "clear", "doc"}, "a transition");
-    for (const char* key : {"from", "to", "when"}) {
-      if (!t.contains(key)) {
-        throw ConfigError("", (at / key).to_string(),
-                          std::string("the transition's \"") + key + "\"", "no such key");
-      }
-    }
     Transition tr;
     if (t["from"].is_array()) {
       if (t["from"].empty()) {
@@ -412,40 +390,6 @@ std::unique_ptr<Arbiter> makeStateMachine(const Params& p, BuildContext& ctx) {
     }
   }
   return std::make_unique<StateMachine>(std::move(states), std::move(transitions), initial);
-}
-
-Json stateMachineStatesSchema() {
-  Json rule_props = actionProperties();
-  rule_props["when"] = {{"$ref", "#/definitions/condition"}};
-  rule_props["doc"] = {{"type", "string"}};
-  const Json rule = {
-      {"type", "object"},
-      {"additionalProperties", false},
-      {"properties", rule_props},
-      {"anyOf", {{{"required", {"send"}}}, {{"required", {"set"}}}, {{"required", {"clear"}}}}}};
-  const Json state = {{"type", "object"},
-                      {"required", {"arbiter"}},
-                      {"additionalProperties", false},
-                      {"properties",
-                       {{"arbiter", {{"$ref", "#/definitions/entry"}}},
-                        {"while", {{"type", "array"}, {"items", rule}}},
-                        {"doc", {{"type", "string"}}}}}};
-  return {{"type", "object"}, {"minProperties", 1}, {"additionalProperties", state}};
-}
-
-Json transitionsSchema() {
-  const Json name = {{"type", "string"}};
-  Json props = actionProperties();
-  props["from"] = {{"anyOf", {name, {{"type", "array"}, {"minItems", 1}, {"items", name}}}}};
-  props["to"] = name;
-  props["when"] = {{"$ref", "#/definitions/condition"}};
-  props["doc"] = {{"type", "string"}};
-  return {{"type", "array"},
-          {"items",
-           {{"type", "object"},
-            {"required", {"from", "to", "when"}},
-            {"additionalProperties", false},
-            {"properties", props}}}};
 }
 
 template <class T>
@@ -516,17 +460,12 @@ void registerArbiters(Registry& registry) {
          return std::make_unique<Voting>(std::move(inputs), std::move(candidates),
                                          p.number("spread"));
        }});
-  registry.add(
-      {.name = "state_machine",
-       .kind = NodeKind::Arbiter,
-       .doc = "states with their own arbiter; transitions on conditions, with actions",
-       .params = {param::string("initial", nullptr, "the state at the start"),
-                  param::json("states", nullptr, stateMachineStatesSchema(),
-                              "named states: {\"arbiter\": entry, \"while\": [rules]}"),
-                  param::json("transitions", Json::array(), transitionsSchema(),
-                              "transitions {from, to, when, send/set/clear}, checked in order; "
-                              "at most one fires per tick")},
-       .make_arbiter = makeStateMachine});
+  registry.add({.name = "state_machine",
+                .kind = NodeKind::Arbiter,
+                .doc = "states with their own arbiter; transitions on conditions, with actions",
+                .params = {param::string("initial", nullptr, "the state at the start"),
+                           detail::statesSpec(), detail::transitionsSpec()},
+                .make_arbiter = makeStateMachine});
 }
 
 }  // namespace vehicles::arbiters

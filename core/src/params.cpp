@@ -211,13 +211,15 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
       break;
     case ParamType::Array: {
       const ParamSpec& item = spec.items.at(0);
-      std::string expected = "an array of " + noun(item);
-      if (spec.min_items == spec.max_items) {
-        expected = fmt::format("an array of {} elements, each {}", spec.min_items, noun(item));
-      } else if (spec.min_items > 0) {
-        expected += fmt::format(", at least {}", spec.min_items);
+      std::string expected;
+      if (spec.min_items == spec.max_items) {  // "an array of 3 elements, each a number"
+        expected = spec.what.empty()
+                       ? fmt::format("an array of {} elements, each {}", spec.min_items, noun(item))
+                       : fmt::format("{}, {} elements", spec.what, spec.min_items);
+      } else {  // "an array of state names, at least 1"
+        expected = spec.what.empty() ? "an array of " + noun(item) : spec.what;
+        if (spec.min_items > 0) expected += fmt::format(", at least {}", spec.min_items);
       }
-      if (!spec.what.empty()) expected = spec.what + ": " + expected;
       if (!value.is_array() || value.size() < spec.min_items || value.size() > spec.max_items) {
         errors.add(ConfigError("", at, expected, describe(value)));
         break;

@@ -106,6 +106,7 @@ ParamSpec attenuationSpec(const std::array<double, 3>& def) {
   return param::array("attenuation", param::number("", 0, 0, kInf, ""),
                       "[a0, a1, a2]: intensity / (a0 + a1 d + a2 d^2), d in m")
       .sized(3, 3)
+      .called("[a0, a1, a2]")
       .withDefault(Json(def));
 }
 
