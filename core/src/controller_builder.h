@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "controller_spec.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 
@@ -81,19 +82,17 @@ class Builder : public BuildContext {
   Input input(const Json& entry, const JsonPointer& where) override {
     Input in;
     if (entry.is_object() && entry.contains("use")) {
-      rejectUnknownKeys(entry, where, {"use", "weight", "threshold", "doc"}, "an input");
-      if (entry.contains("weight")) {
-        in.weight =
-            readNumber(entry["weight"], where / "weight", 0.0, std::numeric_limits<double>::max());
-      }
-      if (entry.contains("threshold")) {
-        in.threshold = readNumber(entry["threshold"], where / "threshold", 0.0, 1.0);
-        if (in.threshold >= 1.0) {
-          throw ConfigError("", (where / "threshold").to_string(),
-                            "a threshold in [0, 1) (an input is active when its activation "
-                            "exceeds it)",
-                            describe(entry["threshold"]));
-        }
+      ErrorList errors;
+      checkValue(detail::useEntrySpec(), entry, where, errors);
+      errors.throwIfAny();
+      const Json e = withDefaults(detail::useEntrySpec(), entry);
+      in.weight = e["weight"].get<double>();
+      in.threshold = e["threshold"].get<double>();
+      if (in.threshold >= 1.0) {
+        throw ConfigError("", (where / "threshold").to_string(),
+                          "a threshold in [0, 1) (an input is active when its activation "
+                          "exceeds it)",
+                          describe(entry["threshold"]));
       }
       in.node = reference(entry["use"], where / "use");
     } else {

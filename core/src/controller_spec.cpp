@@ -5,6 +5,8 @@
 // controller's builder.
 #include "controller_spec.h"
 
+#include <limits>
+
 namespace vehicles::detail {
 
 const ParamSpec& controllerSpec() {
@@ -19,6 +21,36 @@ const ParamSpec& controllerSpec() {
        param::json("arbiter", nullptr, {{"$ref", "#/definitions/entry"}},
                    "the root arbiter: an arbiter object, or a behaviour name")},
       "named behaviours (and named arbiters) and the root arbiter");
+  return spec;
+}
+
+const ParamSpec& useEntrySpec() {
+  static const ParamSpec spec = param::object(
+      "", "an input",
+      {param::anyOf("use",
+                    {param::string("", nullptr, "").called("a behaviour name"),
+                     param::json("", nullptr, {{"$ref", "#/definitions/node"}}, "")
+                         .called("an inline behaviour or arbiter object")},
+                    "the node used")
+           .requiredKey(),
+       param::number("weight", 1, 0, std::numeric_limits<double>::max(),
+                     "its weight (weighted, winner_take_all, voting)"),
+       param::number("threshold", 0, 0, 1, "active when its activation exceeds this, in [0, 1)")
+           .alsoInSchema({{"exclusiveMaximum", 1}})},
+      "{\"use\": name or node, \"weight\": w, \"threshold\": t}");
+  return spec;
+}
+
+const ParamSpec& entrySpec() {
+  static const ParamSpec spec = param::anyOf(
+      "",
+      {param::string("", nullptr, "a behaviour defined under \"behaviors\"")
+           .called("a behaviour name"),
+       useEntrySpec(),
+       param::json("", nullptr, {{"$ref", "#/definitions/node"}}, "an inline node")
+           .called("an inline behaviour or arbiter object")},
+      "an input of an arbiter: a node name, an inline node, or {\"use\": ..., \"weight\": w, "
+      "\"threshold\": t}");
   return spec;
 }
 

@@ -7,5 +7,8 @@ namespace vehicles::detail {
 
 const ParamSpec& controllerSpec();
 const ParamSpec& vehicleSpec();
+// An arbiter's input: a name, an inline node, or {"use", "weight", "threshold"} (useEntrySpec).
+const ParamSpec& entrySpec();
+const ParamSpec& useEntrySpec();
 
 }  // namespace vehicles::detail

@@ -85,6 +85,21 @@ bool sameJsonType(const ParamSpec& spec, const Json& value) {
   return false;
 }
 
+// The alternative of an AnyOf a value is: the first of its JSON type whose required keys it has
+// (an object), else the first of its JSON type; end() when none.
+std::vector<ParamSpec>::const_iterator alternative(const ParamSpec& spec, const Json& value) {
+  const auto has_required = [&](const ParamSpec& a) {
+    return std::all_of(a.fields.begin(), a.fields.end(),
+                       [&](const ParamSpec& f) { return !f.required() || value.contains(f.name); });
+  };
+  const auto fitting = std::find_if(spec.items.begin(), spec.items.end(), [&](const ParamSpec& a) {
+    return sameJsonType(a, value) && (a.type != ParamType::Object || has_required(a));
+  });
+  if (fitting != spec.items.end()) return fitting;
+  return std::find_if(spec.items.begin(), spec.items.end(),
+                      [&](const ParamSpec& a) { return sameJsonType(a, value); });
+}
+
 std::string noun(const ParamSpec& spec) {
   if (!spec.what.empty()) return spec.what;
   switch (spec.type) {
@@ -238,8 +253,7 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
       }
       break;
     case ParamType::AnyOf: {
-      const auto it = std::find_if(spec.items.begin(), spec.items.end(),
-                                   [&](const ParamSpec& a) { return sameJsonType(a, value); });
+      const auto it = alternative(spec, value);
       if (it == spec.items.end()) {
         std::vector<std::string> nouns;
         for (const ParamSpec& a : spec.items) nouns.push_back(noun(a));
@@ -311,11 +325,10 @@ Json withDefaults(const ParamSpec& spec, const Json& value) {
       }
       return out;
     }
-    case ParamType::AnyOf:
-      for (const ParamSpec& a : spec.items) {
-        if (sameJsonType(a, value)) return withDefaults(a, value);
-      }
-      return value;
+    case ParamType::AnyOf: {
+      const auto it = alternative(spec, value);
+      return it == spec.items.end() ? value : withDefaults(*it, value);
+    }
     case ParamType::Variant:
       for (const ParamSpec& v : spec.items) {
         if (value.value(spec.tag, Json()) == v.name) return withDefaults(v, value);

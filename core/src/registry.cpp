@@ -155,22 +155,7 @@ Json Registry::schema() const {
                          {"required", {"type"}},
                          {"properties", {{"type", {{"enum", type_names}}}}},
                          {"anyOf", node_refs}};
-  definitions["entry"] = {
-      {"description",
-       "an input of an arbiter: a node name, an inline node, or "
-       "{\"use\": ..., \"weight\": w, \"threshold\": t}"},
-      {"anyOf",
-       {{{"type", "string"}},
-        {{"$ref", "#/definitions/node"}},
-        {{"type", "object"},
-         {"required", {"use"}},
-         {"additionalProperties", false},
-         {"properties",
-          {{"use", {{"anyOf", {{{"type", "string"}}, {{"$ref", "#/definitions/node"}}}}}},
-           {"weight", {{"type", "number"}, {"minimum", 0}, {"default", 1}}},
-           {"threshold",
-            {{"type", "number"}, {"minimum", 0}, {"exclusiveMaximum", 1}, {"default", 0}}},
-           {"doc", {{"type", "string"}}}}}}}}};
+  definitions["entry"] = paramSchema(detail::entrySpec());
   definitions["condition"] = conditionSchema();
   definitions["controller"] = paramSchema(detail::controllerSpec());
   definitions["percept_script"] = perceptScriptSchema();
