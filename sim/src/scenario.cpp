@@ -94,12 +94,49 @@ void checkOverrides(std::optional<std::uint64_t> seed, std::optional<double> dur
   }
 }
 
+// The document checked against scenarioSpec, with its defaults. When it has mistakes, the files
+// it names that cannot be read are reported with them (at the keys naming them), so that one
+// validate shows both kinds.
+Json readScenarioDocument(const Json& document, const std::string& file) {
+  ErrorList errors;
+  checkValue(detail::scenarioSpec(), document, JsonPointer(), errors);
+  if (errors.empty()) return withDefaults(detail::scenarioSpec(), document);
+  auto checkFile = [&](const Json& object, const JsonPointer& at, const char* key,
+                       const std::string& what) {
+    const auto it = object.find(key);
+    if (it == object.end() || !it->is_string()) return;
+    const std::string path = resolvePath(file, it->get<std::string>());
+    try {
+      checkRegularFile(path, kMaxDocumentBytes, "a JSON file");
+    } catch (const ConfigError& e) {
+      errors.add(ConfigError("", (at / key).to_string(), what + " (" + path + ")", e.found()));
+    }
+  };
+  if (document.is_object()) {
+    checkFile(document, JsonPointer(), "robot", "a robot model file");
+    checkFile(document, JsonPointer(), "vehicle", "a vehicle file");
+    const auto robots = document.find("robots");
+    for (std::size_t i = 0; robots != document.end() && robots->is_array() && i < robots->size();
+         ++i) {
+      if (!(*robots)[i].is_object()) continue;
+      checkFile((*robots)[i], JsonPointer("/robots") / i, "robot", "a robot model file");
+      checkFile((*robots)[i], JsonPointer("/robots") / i, "vehicle", "a vehicle file");
+    }
+  }
+  try {
+    errors.throwIfAny();
+  } catch (const ConfigError& e) {
+    throw e.inFile(file);
+  }
+  return document;  // (not reached)
+}
+
 }  // namespace
 
 Scenario scenarioFromJson(const Json& document, const std::string& file,
                           std::optional<std::uint64_t> seed, std::optional<double> duration_s) {
   checkOverrides(seed, duration_s);
-  const Json d = readDocument(detail::scenarioSpec(), document, file);
+  const Json d = readScenarioDocument(document, file);
   try {
     Scenario s;
     s.file = file;
