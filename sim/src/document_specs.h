@@ -17,5 +17,7 @@ const ParamSpec& robotModelSpec();
 ParamSpec lampSpec(std::string name);
 // A light's [a0, a1, a2].
 ParamSpec attenuationSpec(const std::array<double, 3>& def);
+// The "attenuation" of a checked light or lamp object at `at`; ConfigError when it is all 0.
+std::array<double, 3> readAttenuation(const Json& light, const JsonPointer& at);
 
 }  // namespace vehicles::sim::detail

@@ -44,11 +44,7 @@ Light readLight(const Json& v, const JsonPointer& at) {
   l.z_m = v["z_m"].get<double>();
   l.intensity = v["intensity"].get<double>();
   l.ambient = v["ambient"].get<double>();
-  l.attenuation = v["attenuation"].get<std::array<double, 3>>();
-  if (l.attenuation[0] == 0 && l.attenuation[1] == 0 && l.attenuation[2] == 0) {
-    throw ConfigError("", (at / "attenuation").to_string(),
-                      "attenuation with a positive coefficient", "[0, 0, 0]");
-  }
+  l.attenuation = detail::readAttenuation(v, at);
   return l;
 }
 

@@ -110,6 +110,15 @@ ParamSpec attenuationSpec(const std::array<double, 3>& def) {
       .withDefault(Json(def));
 }
 
+std::array<double, 3> readAttenuation(const Json& light, const JsonPointer& at) {
+  const auto a = light["attenuation"].get<std::array<double, 3>>();
+  if (a[0] == 0 && a[1] == 0 && a[2] == 0) {
+    throw ConfigError("", (at / "attenuation").to_string(),
+                      "an attenuation with a coefficient above 0", "[0, 0, 0]");
+  }
+  return a;
+}
+
 ParamSpec lampSpec(std::string name) {
   const LampModel def;
   return param::object(
