@@ -709,6 +709,7 @@ SCHEMA_KEY_KINDS = [
     ("experiment", "configs/mobbing/experiment.json", ["scenario"]),
     ("vehicle", "configs/vehicles/fear_avoid.json", ["robot"]),
     ("controller", "configs/mobbing/controller.json#/controller", []),
+    ("percept_script", "configs/percepts/mobbing_demo.json", []),
 ]
 
 

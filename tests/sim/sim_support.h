@@ -56,7 +56,7 @@ inline Controller senderController(const std::string& payload = "hi", int channe
   return Controller::fromJson(config, registry());
 }
 
-// The e-puck proximity lookup table (shared e-puck facts, E-puckDistanceSensor.proto):
+// The e-puck proximity lookup table (cyberbotics/webots, E-puckDistanceSensor.proto):
 // slant distance (m) -> value, relative sigma.
 inline Json epuckProximityTable() {
   return Json::parse(R"([[0.0, 4095, 0.002], [0.005, 2133.33, 0.003], [0.01, 1465.73, 0.007],

@@ -1,6 +1,7 @@
 // Proximity (IR) and light sensors of the simulator against hand-computed values.
 //
-// Constants used throughout (e-puck facts, shared/epuck/EPUCK.md):
+// Constants used throughout (e-puck facts from cyberbotics/webots, E-puckDistanceSensor.proto:
+// the inner DistanceSensor tilted 0.16 rad upward; E-puck.proto R2022b, commit 01310723):
 //   IR tilt 0.16 rad: cos(0.16) = 0.98722728, tan(0.16) = 0.16137946;
 //   slant distance = horizontal / cos(0.16); the ray is 0.07 m long (slant), so it reaches
 //   0.07 * cos(0.16) = 0.0691059 m horizontally and rises 0.16138 m per horizontal metre.
