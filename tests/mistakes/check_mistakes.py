@@ -37,6 +37,8 @@ case.json:
     document        the file that holds the mistake, when not error.file
     schema_rejects  whether the JSON Schema alone must reject that document (true or false), or
                     null when the mistake is in no document
+    also_says       optional: substrings stderr must hold besides the error lines (e.g. the count
+                    of the errors past the cap)
     writes_nothing  optional: {out} must not exist afterwards
     known_failing   optional: why the case fails today
 """
@@ -286,6 +288,9 @@ def run_case(folder, opts, validator):
                 else:
                     found.append(check_located_error(error, lines, workdir))
             line = found[0]
+            for text in case.get("also_says", []):
+                if text not in stderr:
+                    raise CaseFailure("also_says", "stderr does not say %r" % text)
             if case.get("writes_nothing") and os.path.exists(os.path.join(workdir, "out")):
                 raise CaseFailure("writes_nothing", "the command wrote {out}")
             schema_verdicts(case, folder, validator)
