@@ -29,8 +29,7 @@ const std::vector<std::string>& statistics() {
 
 // A condition's name or payload: a non-empty string.
 ParamSpec name(std::string key, std::string doc) {
-  return std::move(
-      param::string(std::move(key), Json(), std::move(doc)).alsoInSchema({{"minLength", 1}}));
+  return param::string(std::move(key), Json(), std::move(doc)).alsoInSchema({{"minLength", 1}});
 }
 
 Json conditionRef() { return {{"$ref", "#/definitions/condition"}}; }
