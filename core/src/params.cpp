@@ -232,7 +232,7 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
                        ? fmt::format("an array of {} elements, each {}", spec.min_items, noun(item))
                        : fmt::format("{}, {} elements", spec.what, spec.min_items);
       } else {  // "an array of state names, at least 1"
-        expected = spec.what.empty() ? "an array of " + noun(item) : spec.what;
+        expected = spec.what.empty() ? "an array, each element " + noun(item) : spec.what;
         if (spec.min_items > 0) expected += fmt::format(", at least {}", spec.min_items);
       }
       if (!value.is_array() || value.size() < spec.min_items || value.size() > spec.max_items) {
@@ -244,7 +244,10 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
     }
     case ParamType::Map:
       if (!value.is_object()) {
-        errors.add(ConfigError("", at, "an object of " + noun(spec.items.at(0)) + " by name",
+        errors.add(ConfigError("", at,
+                               spec.what.empty()
+                                   ? "an object of named entries, each " + noun(spec.items.at(0))
+                                   : spec.what,
                                describe(value)));
         break;
       }

@@ -18,19 +18,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The keys of a contrast's term; a contrast (contrast == true) may instead be an interaction.
 std::vector<ParamSpec> termFields(bool contrast) {
   ParamSpec factor = param::string("factor", nullptr, "the within factor the contrast is on");
-  return {contrast ? std::move(factor).mayBeAbsent() : std::move(factor).requiredKey(),
-          param::choice("type", "helmert", {"helmert", "adjacent", "vs_control", "weights"},
-                        "how the factor's levels are compared (default: weights when \"weights\" "
-                        "are given, else helmert)")
-              .mayBeAbsent(),
-          param::array(
-              "weights",
-              param::number("", 0, -kInf, kInf, "a level's weight").requiredKey().called("numbers"),
-              "one weight per level, in level order, summing to 0 (type weights)")
-              .sized(2),
-          param::string("control", nullptr,
-                        "the level the others are compared with (vs_control; default: the first)")
-              .mayBeAbsent()};
+  return {
+      contrast ? std::move(factor).mayBeAbsent() : std::move(factor).requiredKey(),
+      param::choice("type", "helmert", {"helmert", "adjacent", "vs_control", "weights"},
+                    "how the factor's levels are compared (default: weights when \"weights\" "
+                    "are given, else helmert)")
+          .mayBeAbsent(),
+      param::array(
+          "weights",
+          param::number("", 0, -kInf, kInf, "a level's weight").requiredKey().called("a number"),
+          "one weight per level, in level order, summing to 0 (type weights)")
+          .sized(2)
+          .called("an array of numbers"),
+      param::string("control", nullptr,
+                    "the level the others are compared with (vs_control; default: the first)")
+          .mayBeAbsent()};
 }
 
 ParamSpec contrastSpec() {
@@ -68,16 +70,18 @@ const ParamSpec& analysisSpec() {
       {param::string("dv", nullptr,
                      "the dependent variable: a numeric measure (a column of runs.csv)")
            .requiredKey(),
-       param::array("within", param::string("", nullptr, "a factor").called("factor names"),
+       param::array("within", param::string("", nullptr, "a factor").called("a factor name"),
                     "the within-subject factors (columns of runs.csv), in table order")
            .sized(1)
+           .called("an array of factor names")
            .requiredKey(),
        param::string("subject", nullptr, "the subject column (e.g. world)").requiredKey(),
-       param::map("levels",
-                  param::array("", param::string("", nullptr, "a level").called("level labels"), "")
-                      .sized(1)
-                      .called("a factor's levels in order"),
-                  "level orders of within factors (others: in order of first appearance)"),
+       param::map(
+           "levels",
+           param::array("", param::string("", nullptr, "a level").called("a level label"), "")
+               .sized(1)
+               .called("a factor's levels in order"),
+           "level orders of within factors (others: in order of first appearance)"),
        param::array("contrasts", contrastSpec(), "planned contrasts")},
       "a repeated-measures ANOVA of runs.csv");
   return spec;

@@ -74,7 +74,8 @@ ParamSpec floorSpec() {
                             {"not", {{"required", {"radius_m"}}}}}}}});
   return param::object("floor", "a floor",
                        {param::number("grey", 1.0, 0, 1, "the floor's grey level"),
-                        param::array("patches", patch, "patches of other greys")},
+                        param::array("patches", patch, "patches of other greys")
+                            .called("an array of floor patches")},
                        "the floor's grey level and patches of others, which ground sensors read");
 }
 

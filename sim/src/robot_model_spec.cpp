@@ -33,8 +33,12 @@ ParamSpec sensorGroupSpec() {
         param::array("lookup_table", row,
                      "rows [input, value, noise] with increasing inputs: what a sensor reads")
             .sized(2)
+            .called("a lookup table: rows [input, value, noise] with increasing inputs")
             .requiredKey(),
-        param::array("sensors", pose, "the group's sensors, in order").sized(1).requiredKey()};
+        param::array("sensors", pose, "the group's sensors, in order")
+            .sized(1)
+            .called("an array of sensor poses")
+            .requiredKey()};
     for (const ParamSpec& p : type.params) fields.push_back(p);
     kinds.push_back(
         param::object(name, "a \"" + name + "\" sensor group", std::move(fields), type.doc));
@@ -84,8 +88,9 @@ const ParamSpec& robotModelSpec() {
        param::number("wheel_radius_m", 0, 1e-4, 10, "m").requiredKey(),
        param::number("axle_length_m", 0, 1e-4, 10, "between the wheels, m").requiredKey(),
        param::number("max_wheel_speed_rad_s", 0, 0, 1e4, "rad/s").requiredKey(),
-       param::map("sensors", sensorGroupSpec(), "the sensor groups, by name"), radioSpec(),
-       lampSpec("lamp")},
+       param::map("sensors", sensorGroupSpec(), "the sensor groups, by name")
+           .called("an object of sensor groups by name"),
+       radioSpec(), lampSpec("lamp")},
       "a robot model: geometry, wheels, sensor groups, radio, lamp");
   return spec;
 }

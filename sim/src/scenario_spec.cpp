@@ -154,9 +154,13 @@ const ParamSpec& scenarioSpec() {
        param::integer("threads", 1, 1, kMaxThreads, "threads stepping the world"),
        param::integer("memory_budget_mb", static_cast<long long>(kDefaultMemoryBudget_MB), 1,
                       1'000'000'000, "the memory the world may take, MB"),
-       modelRef(), vehicleRef(), param::array("boxes", boxSpec("", true), "boxes placed by hand"),
-       param::array("lights", lightSpec("", true), "lights placed by hand"), floorSpec(),
-       param::array("robots", robotSpec(), "robots placed by hand"), generatorSpec()},
+       modelRef(), vehicleRef(),
+       param::array("boxes", boxSpec("", true), "boxes placed by hand").called("an array of boxes"),
+       param::array("lights", lightSpec("", true), "lights placed by hand")
+           .called("an array of lights"),
+       floorSpec(),
+       param::array("robots", robotSpec(), "robots placed by hand").called("an array of robots"),
+       generatorSpec()},
       "a scenario: arena, obstacles, lights, floor and robots");
   return spec;
 }
