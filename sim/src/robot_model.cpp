@@ -133,8 +133,8 @@ Json withBase(const Json& document, const std::string& file, int depth,
   } catch (const ConfigError& e) {
     if (e.pointer().empty() && e.file() == path) {
       // (a file that cannot be read is the mistake of the key that names it)
-      throw ConfigError(file, "/base", "a robot model file to start from (" + e.expected() + ")",
-                        path + ": " + e.found());
+      throw ConfigError(file, "/base", "a robot model file to start from (" + path + ")",
+                        e.found());
     }
     throw;
   }

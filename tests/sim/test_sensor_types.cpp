@@ -186,7 +186,7 @@ TEST_CASE("sensor types: a robot model starts from a base, and a base's mistake 
   } catch (const ConfigError& e) {
     CHECK(e.file() == ground);
     CHECK(e.pointer() == "/base");
-    CHECK_THAT(e.found(), Contains("no_such_model.json"));
+    CHECK_THAT(e.expected(), Contains("no_such_model.json"));
   }
   // A mistake in a key that came from the base is reported in the base's file; one in the
   // derived file's own group, in that file.
