@@ -330,7 +330,9 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   merge->add_option("EXPERIMENT", merge_command.experiment, "experiment JSON")
       ->required()
       ->check(CLI::ExistingFile);
-  merge->add_option("--out", merge_command.out_dir, "output folder");
+  merge->add_option("--out", merge_command.out_dir,
+                    "output folder (default results/NAME, NAME the experiment file's name "
+                    "without .json, as for sweep)");
   merge->add_option("SHARD_DIR", merge_command.shards, "the shards' output folders")
       ->required()
       ->check(CLI::ExistingDirectory);
