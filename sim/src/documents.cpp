@@ -34,6 +34,11 @@ DocumentKind documentKind(const Json& document, const std::string& file) {
 
 std::vector<ConfigWarning> scenarioWarnings(const Scenario& scenario, const Registry& registry) {
   std::vector<ConfigWarning> out;
+  // The scenario's own numbers (dt_s, ...), as its file has them.
+  if (!scenario.file.empty()) {
+    typicalWarnings(detail::scenarioSpec(), loadJsonFile(scenario.file), JsonPointer(),
+                    scenario.file, out);
+  }
   if (scenario.robots.empty()) {
     out.push_back({scenario.file, "",
                    "the scenario places no robots (no \"robots\" and no robots to "
@@ -102,10 +107,7 @@ std::string validateFile(const std::string& path, const Registry& registry,
     case DocumentKind::Scenario: {
       const Scenario s = scenarioFromJson(document, path);
       const World w = buildWorld(s, registry);
-      if (warnings) {
-        *warnings = scenarioWarnings(s, registry);
-        typicalWarnings(detail::scenarioSpec(), document, JsonPointer(), path, *warnings);
-      }
+      if (warnings) *warnings = scenarioWarnings(s, registry);
       return fmt::format("scenario, {} robots, {} boxes, {} lights, {} s", w.robotCount(),
                          s.world.boxes.size(), s.world.lights.size(), s.duration_s);
     }

@@ -145,7 +145,8 @@ const ParamSpec& scenarioSpec() {
            .requiredKey(),
        param::number("ambient_irradiance", 0, 0, kInf, "light everywhere, added to every sensor"),
        param::number("dt_s", 0.032, 1e-6, 10, "the step, s")
-           .typically(1e-4, 0.1, "is it in milliseconds?"),
+           .typically(1e-4, 0.1,
+                      "a longer step makes motion and sensing coarse; is it in milliseconds?"),
        param::number("duration_s", 60, 0, kMaxDuration_s, "how long a run lasts, s"),
        param::integer("seed", 0, 0, static_cast<double>(kMaxSeed), "the run's seed (noise)"),
        param::integer("world_seed", 0, 0, static_cast<double>(kMaxSeed),

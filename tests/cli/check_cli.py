@@ -108,6 +108,20 @@ def check_warnings(opts):
             json.dump(vehicle, f)
         r = run([opts.vehicles, "validate", path])
         expect(r.returncode == 0 and r.stderr == "", r.stderr)
+        # A document's own numbers too: a scenario's step in milliseconds, from validate, run
+        # and an experiment on it.
+        with open(scenario, "w") as f:
+            json.dump({"arena": {"width_m": 1, "height_m": 1}, "robot": epuck,
+                       "vehicle": "wander.json", "dt_s": 5, "generate": {"robots": 2}}, f)
+        experiment = os.path.join(d, "experiment.json")
+        with open(experiment, "w") as f:
+            json.dump({"scenario": "scenario.json", "metrics": [{"type": "motion"}]}, f)
+        step = scenario + ': at /dt_s: warning: "dt_s" is 5, outside its typical range'
+        for args in (["validate", scenario], ["run", scenario, "--duration", "10"],
+                     ["validate", experiment]):
+            r = run([opts.vehicles] + args)
+            expect(r.returncode == 0 and r.stderr.startswith(step) and
+                   "is it in milliseconds?" in r.stderr, "%s: %s" % (args, r.stderr))
 
 
 def check_validate_errors(opts):
