@@ -2,8 +2,7 @@
 // the node's parameters are checked against them (every mistake at once) and the schema is
 // generated from them; makeStateMachine reads the checked values and the conditions and actions
 // in them (parseCondition, parseActions).
-#include "state_machine_spec.h"
-
+#include "state_machine.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/registry.h"
 
