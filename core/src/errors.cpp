@@ -56,10 +56,10 @@ ConfigError::ConfigError(std::string file, std::string pointer, std::string expe
       expected_(std::move(expected)),
       found_(std::move(found)) {}
 
-ConfigError ConfigError::all(std::vector<ConfigError> errors) {
+ConfigError ConfigError::all(std::vector<ConfigError> errors, std::size_t also_omitted) {
   if (errors.empty()) throw std::logic_error("ConfigError::all of no errors");
   std::vector<ConfigError> flat;  // (each error's own "more" joins the list)
-  std::size_t omitted = 0;
+  std::size_t omitted = also_omitted;
   for (ConfigError& e : errors) {
     std::vector<ConfigError> more = std::move(e.more_);
     omitted += e.omitted_;
@@ -132,10 +132,17 @@ ConfigError ConfigError::includedFrom(const std::string& file, const std::string
   return e;
 }
 
-void ErrorList::add(ConfigError error) { errors_.push_back(std::move(error)); }
+void ErrorList::add(ConfigError error) {
+  // (an error carrying more of its own is kept: ConfigError::all caps the whole)
+  if (errors_.size() < ConfigError::kShown) {
+    errors_.push_back(std::move(error));
+  } else {
+    dropped_ += 1 + error.more().size() + error.omitted();
+  }
+}
 
 void ErrorList::throwIfAny() const {
-  if (!errors_.empty()) throw ConfigError::all(errors_);
+  if (!errors_.empty()) throw ConfigError::all(errors_, dropped_);
 }
 
 std::string describe(const nlohmann::json& value) {

@@ -84,7 +84,7 @@ TEST_CASE("the schema comes from the same spec") {
 TEST_CASE("errors show the chain of inclusion and at most kShown of themselves") {
   std::vector<ConfigError> many;
   for (int i = 0; i < 25; ++i) {
-    many.emplace_back("v.json", "/k" + std::to_string(i), "x", "y");
+    many.emplace_back("v.json", std::string("/k").append(std::to_string(i)), "x", "y");
   }
   const ConfigError e = ConfigError::all(many).includedFrom("world.json", "/robots/0/vehicle");
   CHECK(e.more().size() == ConfigError::kShown - 1);
@@ -94,4 +94,16 @@ TEST_CASE("errors show the chain of inclusion and at most kShown of themselves")
                                      "world.json at /robots/0/vehicle\nv.json: at /k1:"));
   CHECK_THAT(text, Catch::EndsWith("... and 5 more errors (the first 20 are shown)"));
   CHECK(e.more()[3].chain().size() == 1);
+}
+
+TEST_CASE("a document with very many mistakes keeps kShown of them and counts the rest") {
+  Json doc = Json::object();
+  for (int i = 0; i < 100000; ++i) doc[std::string("k").append(std::to_string(i))] = i;
+  try {
+    readDocument(param::object("", "a thing", {}, ""), doc, "many.json");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK(e.more().size() + 1 == ConfigError::kShown);
+    CHECK(e.omitted() == 100000 - ConfigError::kShown);
+  }
 }

@@ -23,8 +23,8 @@ class ConfigError : public std::runtime_error {
   ConfigError(std::string file, std::string pointer, std::string expected, std::string found);
 
   // The errors of one reading as one: the first, with the others after it (at most kShown in
-  // all, and a count of the rest). errors must not be empty.
-  static ConfigError all(std::vector<ConfigError> errors);
+  // all, and a count of the rest, also_omitted more of them). errors must not be empty.
+  static ConfigError all(std::vector<ConfigError> errors, std::size_t also_omitted = 0);
   static constexpr std::size_t kShown = 20;
 
   const std::string& file() const { return file_; }
@@ -59,14 +59,17 @@ class ConfigError : public std::runtime_error {
 // Collects the errors of one reading, so that all are reported at once.
 class ErrorList {
  public:
+  // Keeps the first ConfigError::kShown errors and counts the others (a document with a million
+  // unknown keys costs no more).
   void add(ConfigError error);
   bool empty() const { return errors_.empty(); }
-  std::size_t size() const { return errors_.size(); }
+  std::size_t size() const { return errors_.size() + dropped_; }
   // Throws ConfigError::all of the errors, in the order found, when there is any.
   void throwIfAny() const;
 
  private:
   std::vector<ConfigError> errors_;
+  std::size_t dropped_ = 0;
 };
 
 // A percept lacks a sensor group, or a group has the wrong size, for the controller running on it.
