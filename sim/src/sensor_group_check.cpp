@@ -20,6 +20,16 @@ std::vector<std::string> groupNames(const RobotModel& model) {
   return names;
 }
 
+namespace {
+
+// ", read by \"fear\"", or for an inline node (named by its pointer) ", read by the node at
+// /controller/arbiter".
+std::string readBy(const std::string& node) {
+  return node.starts_with('/') ? ", read by the node at " + node : ", read by \"" + node + "\"";
+}
+
+}  // namespace
+
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
                        const std::string& file, const std::string& prefix) {
   const auto r = missingSensorGroup(controller, model);
@@ -28,21 +38,20 @@ void checkSensorGroups(const Controller& controller, const RobotModel& model,
     const auto m = controller.groupMisfit(
         [&](const std::string& group) { return model.group(group)->sensors.size(); });
     if (m) {
-      throw ConfigError(file, prefix + m->reader.pointer, m->expected,
-                        m->found + ", for robot model \"" + model.name + "\", read by \"" +
-                            m->reader.node + "\"");
+      throw ConfigError(
+          file, prefix + m->reader.pointer, m->expected,
+          m->found + ", for robot model \"" + model.name + "\"" + readBy(m->reader.node));
     }
     return;
   }
   const std::vector<std::string> have = groupNames(model);
   const std::string close = closestMatch(r->group, have);
-  throw ConfigError(file, prefix + r->pointer,
-                    "a sensor group of robot model \"" + model.name + "\" (" +
-                        (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) +
-                        ")",
-                    "the group \"" + r->group + "\"" +
-                        (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") +
-                        ", read by \"" + r->node + "\"");
+  throw ConfigError(
+      file, prefix + r->pointer,
+      "a sensor group of robot model \"" + model.name + "\" (" +
+          (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) + ")",
+      "the group \"" + r->group + "\"" +
+          (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") + readBy(r->node));
 }
 
 }  // namespace vehicles::sim
