@@ -402,10 +402,8 @@ std::string CommandLine::misspelling(int argc, const char* const* argv) const {
   }
   if (!command) {
     if (first.starts_with("-")) return "";
-    const std::string close = closestMatch(first, commands);
-    return "error: there is no command \"" + first + "\"" +
-           (close.empty() ? "" : " (did you mean \"" + close + "\"?)") + "; the commands are " +
-           joinNames(commands) + ". Run with --help for more information.";
+    return "error: there is no command \"" + first + "\"" + didYouMean(first, commands) +
+           "; the commands are " + joinNames(commands) + ". Run with --help for more information.";
   }
   // The first option the command does not know, with the closest one it does.
   std::vector<std::string> options;

@@ -326,9 +326,7 @@ int list(const Registry& registry, ListFormat format, std::ostream& out, const s
       g.types = kept;
     }
     if (!found) {
-      const std::string close = closestMatch(name, known);
-      err << "vehicles list: there is no kind \"" << name << "\""
-          << (close.empty() ? "" : " (did you mean \"" + close + "\"?)")
+      err << "vehicles list: there is no kind \"" << name << "\"" << didYouMean(name, known)
           << "; vehicles list shows them all\n";
       return 1;
     }

@@ -128,10 +128,8 @@ std::size_t stateIndex(const std::vector<State>& states, const Json& name, const
   for (std::size_t i = 0; i < states.size(); ++i) {
     if (states[i].name == s) return i;
   }
-  const std::string close = closestMatch(s, names);
   throw ConfigError("", at.to_string(), expected,
-                    "the undefined state \"" + s + "\"" +
-                        (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+                    "the undefined state \"" + s + "\"" + didYouMean(s, names));
 }
 
 }  // namespace

@@ -111,14 +111,13 @@ class Builder : public BuildContext {
       if (it == names_.end()) {
         std::vector<std::string> known;
         for (const auto& [n, unused] : names_) known.push_back(n);
-        const std::string close = closestMatch(name, known);
+
         throw ConfigError(
             "", where.to_string(),
             "the name of a behaviour defined under \"behaviors\" (" +
                 (known.empty() ? std::string("none is defined") : "one of: " + joinNames(known)) +
                 ")",
-            "the undefined name \"" + name + "\"" +
-                (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+            "the undefined name \"" + name + "\"" + didYouMean(name, known));
       }
       target = it->second;
     } else if (entry.is_object()) {

@@ -202,6 +202,11 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
   return best;
 }
 
+std::string didYouMean(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::string close = closestMatch(word, candidates);
+  return close.empty() ? std::string() : " (did you mean \"" + close + "\"?)";
+}
+
 std::string joinNames(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& name : names) {

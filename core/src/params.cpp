@@ -19,11 +19,6 @@ std::string rangeText(double min, double max) {
   return "";
 }
 
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
-  const std::string close = closestMatch(word, candidates);
-  return close.empty() ? "" : " (did you mean \"" + close + "\"?)";
-}
-
 // Whether a JSON number is an integer as JSON Schema counts one (draft 6 on): an integer
 // literal, or a number with no fractional part (3.0), exactly representable.
 bool integral(const Json& value) {
@@ -56,6 +51,14 @@ void checkNumber(const Json& value, const JsonPointer& where, double min, double
   if (v < static_cast<long double>(min) || v > static_cast<long double>(max)) {
     errors.add(ConfigError("", where.to_string(), expected, describe(value)));
   }
+}
+
+// A key of the object at where that is none of allowed; what names the object ("a box").
+ConfigError unknownKey(const JsonPointer& where, const std::string& key,
+                       const std::vector<std::string>& allowed, const std::string& what) {
+  return ConfigError("", (where / key).to_string(),
+                     "one of the keys of " + what + ": " + joinNames(allowed),
+                     "the unknown key \"" + key + "\"" + didYouMean(key, allowed));
 }
 
 // Whether value has the JSON type spec is written in (to pick an AnyOf's alternative).
@@ -130,11 +133,9 @@ void checkFields(const std::vector<ParamSpec>& fields, const std::string& what, 
   std::vector<std::string> allowed = also_allowed;
   for (const ParamSpec& f : fields) allowed.push_back(f.name);
   for (const auto& item : value.items()) {
-    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
-    errors.add(
-        ConfigError("", (where / item.key()).to_string(),
-                    "one of the keys of " + what + ": " + joinNames(allowed),
-                    "the unknown key \"" + item.key() + "\"" + suggestion(item.key(), allowed)));
+    if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
+      errors.add(unknownKey(where, item.key(), allowed, what));
+    }
   }
   for (const ParamSpec& f : fields) {
     const auto it = value.find(f.name);
@@ -173,7 +174,7 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
       }
       const auto s = value.get<std::string>();
       if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end()) {
-        errors.add(ConfigError("", at, expected, describe(value) + suggestion(s, spec.choices)));
+        errors.add(ConfigError("", at, expected, describe(value) + didYouMean(s, spec.choices)));
       }
       break;
     }
@@ -293,7 +294,7 @@ void checkValue(const ParamSpec& spec, const Json& value, const JsonPointer& whe
                                        [&](const ParamSpec& v) { return v.name == name; });
       if (chosen == spec.items.end()) {
         errors.add(
-            ConfigError("", tag_at.to_string(), expected, describe(*tag) + suggestion(name, tags)));
+            ConfigError("", tag_at.to_string(), expected, describe(*tag) + didYouMean(name, tags)));
         break;
       }
       checkFields(chosen->fields, noun(*chosen), value, where, errors, {spec.tag});
@@ -356,12 +357,9 @@ Json readDocument(const ParamSpec& spec, const Json& document, const std::string
 void rejectUnknownKeys(const Json& object, const JsonPointer& where,
                        const std::vector<std::string>& allowed, const std::string& what) {
   for (const auto& item : object.items()) {
-    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
-    const std::string close = closestMatch(item.key(), allowed);
-    throw ConfigError("", (where / item.key()).to_string(),
-                      "one of the keys of " + what + ": " + joinNames(allowed),
-                      "the unknown key \"" + item.key() + "\"" +
-                          (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+    if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
+      throw unknownKey(where, item.key(), allowed, what);
+    }
   }
 }
 

@@ -97,11 +97,9 @@ Params Registry::validate(const Json& node, const JsonPointer& where,
   const std::string type_name = type_it->get<std::string>();
   const TypeInfo* type = find(type_name);
   if (!type) {
-    const std::string close = closestMatch(type_name, known);
     throw ConfigError("", (where / std::string(kTypeKey)).to_string(),
                       "one of the known types: " + joinNames(known),
-                      "the unknown type \"" + type_name + "\"" +
-                          (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+                      "the unknown type \"" + type_name + "\"" + didYouMean(type_name, known));
   }
 
   return validateParams(*type, node, where, node_name);

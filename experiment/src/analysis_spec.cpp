@@ -54,8 +54,7 @@ ParamSpec contrastSpec() {
 }
 
 std::string quoted(const std::string& word, const std::vector<std::string>& known) {
-  const std::string close = closestMatch(word, known);
-  return "\"" + word + "\"" + (close.empty() ? "" : " (did you mean \"" + close + "\"?)");
+  return "\"" + word + "\"" + didYouMean(word, known);
 }
 
 bool among(const std::string& word, const std::vector<std::string>& names) {

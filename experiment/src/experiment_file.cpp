@@ -34,8 +34,7 @@ std::string describeMissing(const Json& doc, const JsonPointer& pointer) {
     for (const auto& [k, unused] : p.items()) keys.push_back(k);
     found.append("; \"").append(parent.to_string()).append("\" has ");
     found.append(keys.empty() ? std::string("no keys") : "the keys " + joinNames(keys));
-    const std::string close = closestMatch(last, keys);
-    if (!close.empty()) found.append(" (did you mean \"").append(close).append("\"?)");
+    found.append(didYouMean(last, keys));
   } else if (p.is_array()) {
     found.append("; \"").append(parent.to_string()).append("\" is ").append(vehicles::describe(p));
   } else {

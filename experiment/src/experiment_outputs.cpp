@@ -23,12 +23,6 @@ std::vector<std::string> stringList(const Json& object, const JsonPointer& at, c
   return out;
 }
 
-// " (did you mean \"x\"?)" for the known name nearest to name, or "".
-std::string suggestion(const std::string& name, const std::vector<std::string>& known) {
-  const std::string close = closestMatch(name, known);
-  return close.empty() ? std::string() : " (did you mean \"" + close + "\"?)";
-}
-
 std::vector<std::string> numericMeasures(const Experiment& e) {
   std::vector<std::string> out;
   for (const auto& specs : e.metric_measures) {
@@ -62,7 +56,7 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
           throw ConfigError("", (at / key / i).to_string(),
                             std::string(categorical ? "a categorical" : "a numeric") +
                                 " measure of the metrics: " + joinNames(known),
-                            "\"" + names[i] + "\"" + suggestion(names[i], known));
+                            "\"" + names[i] + "\"" + didYouMean(names[i], known));
         }
       }
     };
@@ -91,10 +85,8 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
       if (f.name == spec.factor) factor = &f;
     }
     if (!factor) {
-      const std::string close = closestMatch(spec.factor, names);
-      throw ConfigError(
-          "", (at / "factor").to_string(), "one of the factors: " + joinNames(names),
-          "\"" + spec.factor + "\"" + (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+      throw ConfigError("", (at / "factor").to_string(), "one of the factors: " + joinNames(names),
+                        "\"" + spec.factor + "\"" + didYouMean(spec.factor, names));
     }
     std::vector<std::string> labels;
     for (const Level& l : factor->levels) labels.push_back(l.label);
@@ -102,11 +94,9 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
                         ? readString(c["baseline"], at / "baseline", "a level label")
                         : labels.front();
     if (std::find(labels.begin(), labels.end(), spec.baseline) == labels.end()) {
-      const std::string close = closestMatch(spec.baseline, labels);
       throw ConfigError("", (at / "baseline").to_string(),
                         "one of the levels of " + spec.factor + ": " + joinNames(labels),
-                        "\"" + spec.baseline + "\"" +
-                            (close.empty() ? "" : " (did you mean \"" + close + "\"?)"));
+                        "\"" + spec.baseline + "\"" + didYouMean(spec.baseline, labels));
     }
     spec.measures = stringList(c, at, "measures");
     if (!c.contains("measures")) {
@@ -122,7 +112,7 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
         const std::vector<std::string> known = numericMeasures(e);
         throw ConfigError("", (at / "measures" / i).to_string(),
                           "a numeric measure of the metrics: " + joinNames(known),
-                          "\"" + spec.measures[i] + "\"" + suggestion(spec.measures[i], known));
+                          "\"" + spec.measures[i] + "\"" + didYouMean(spec.measures[i], known));
       }
     }
     e.compare = spec;

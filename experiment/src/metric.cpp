@@ -380,9 +380,7 @@ Params MetricRegistry::validate(const Json& node, const JsonPointer& where) cons
   const std::string name = type_it->get<std::string>();
   const MetricType* type = find(name);
   if (!type) {
-    const std::string close = closestMatch(name, known);
-    std::string found = "the unknown metric \"" + name + "\"";
-    if (!close.empty()) found.append(" (did you mean \"").append(close).append("\"?)");
+    const std::string found = "the unknown metric \"" + name + "\"" + didYouMean(name, known);
     throw ConfigError("", (where / "type").to_string(),
                       "one of the known metrics: " + joinNames(known), found);
   }

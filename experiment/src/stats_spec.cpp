@@ -48,10 +48,9 @@ ContrastTerm readTerm(const Json& t, const JsonPointer& at, const std::vector<st
   term.pointer = at.to_string();
   term.factor = t["factor"].get<std::string>();
   if (!std::count(within.begin(), within.end(), term.factor)) {
-    const std::string close = closestMatch(term.factor, within);
-    errors.add(ConfigError(
-        "", (at / "factor").to_string(), "one of the within factors: " + joinNames(within),
-        "\"" + term.factor + "\"" + (close.empty() ? "" : " (did you mean \"" + close + "\"?)")));
+    errors.add(ConfigError("", (at / "factor").to_string(),
+                           "one of the within factors: " + joinNames(within),
+                           "\"" + term.factor + "\"" + didYouMean(term.factor, within)));
   }
   const std::string type =
       t.value("type", t.contains("weights") ? std::string("weights") : std::string("helmert"));
@@ -119,11 +118,9 @@ AnovaSpec readAnalysis(const Json& value, const std::string& file, const JsonPoi
     for (const auto& item : value["levels"].items()) {
       const JsonPointer where = at / "levels" / item.key();
       if (!std::count(spec.within.begin(), spec.within.end(), item.key())) {
-        const std::string close = closestMatch(item.key(), spec.within);
         errors.add(ConfigError("", where.to_string(),
                                "a within factor (" + joinNames(spec.within) + ")",
-                               "\"" + item.key() + "\"" +
-                                   (close.empty() ? "" : " (did you mean \"" + close + "\"?)")));
+                               "\"" + item.key() + "\"" + didYouMean(item.key(), spec.within)));
       }
       spec.levels[item.key()] = strings(item.value());
       nonEmptyItems(item.value(), where, errors);

@@ -45,13 +45,11 @@ void checkSensorGroups(const Controller& controller, const RobotModel& model,
     return;
   }
   const std::vector<std::string> have = groupNames(model);
-  const std::string close = closestMatch(r->group, have);
   throw ConfigError(
       file, prefix + r->pointer,
       "a sensor group of robot model \"" + model.name + "\" (" +
           (have.empty() ? std::string("it has none") : "one of: " + joinNames(have)) + ")",
-      "the group \"" + r->group + "\"" +
-          (close.empty() ? std::string() : " (did you mean \"" + close + "\"?)") + readBy(r->node));
+      "the group \"" + r->group + "\"" + didYouMean(r->group, have) + readBy(r->node));
 }
 
 }  // namespace vehicles::sim

@@ -85,6 +85,10 @@ std::string describe(const nlohmann::json& value);
 // The candidate closest to word by edit distance, or "" when none is close enough to suggest.
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates);
 
+// " (did you mean \"x\"?)" with x the closest candidate (closestMatch), or "" when there is none:
+// the suggestion every message appends to what it found.
+std::string didYouMean(const std::string& word, const std::vector<std::string>& candidates);
+
 // "a, b, c" for a list of names.
 std::string joinNames(const std::vector<std::string>& names);
 
