@@ -101,11 +101,7 @@ Controller::~Controller() = default;
 Controller Controller::fromJson(const Json& config, const Registry& registry,
                                 const std::string& file, const JsonPointer& where) {
   try {
-    {
-      ErrorList errors;
-      checkValue(detail::controllerSpec(), config, where, errors);
-      errors.throwIfAny();
-    }
+    checked(detail::controllerSpec(), config, where);
     auto impl = std::make_unique<Impl>();
     Builder builder(registry, impl->nodes);
     const Json empty = Json::object();
@@ -294,9 +290,7 @@ Controller controllerFromDocument(const Json& document, const Registry& registry
   try {
     requireObject(document, JsonPointer(), "a vehicle or controller object");
     if (document.contains("controller")) {
-      ErrorList errors;
-      checkValue(detail::vehicleSpec(), document, JsonPointer(), errors);
-      errors.throwIfAny();
+      checked(detail::vehicleSpec(), document, JsonPointer());
       return Controller::fromJson(document["controller"], registry, file,
                                   JsonPointer("/controller"));
     }

@@ -82,10 +82,7 @@ class Builder : public BuildContext {
   Input input(const Json& entry, const JsonPointer& where) override {
     Input in;
     if (entry.is_object() && entry.contains("use")) {
-      ErrorList errors;
-      checkValue(detail::useEntrySpec(), entry, where, errors);
-      errors.throwIfAny();
-      const Json e = withDefaults(detail::useEntrySpec(), entry);
+      const Json e = checked(detail::useEntrySpec(), entry, where);
       in.weight = e["weight"].get<double>();
       in.threshold = e["threshold"].get<double>();
       if (in.threshold >= 1.0) {

@@ -343,15 +343,19 @@ Json withDefaults(const ParamSpec& spec, const Json& value) {
   }
 }
 
-Json readDocument(const ParamSpec& spec, const Json& document, const std::string& file) {
+Json checked(const ParamSpec& spec, const Json& value, const JsonPointer& where) {
   ErrorList errors;
-  checkValue(spec, document, JsonPointer(), errors);
+  checkValue(spec, value, where, errors);
+  errors.throwIfAny();
+  return withDefaults(spec, value);
+}
+
+Json readDocument(const ParamSpec& spec, const Json& document, const std::string& file) {
   try {
-    errors.throwIfAny();
+    return checked(spec, document, JsonPointer());
   } catch (const ConfigError& e) {
     throw e.inFile(file);
   }
-  return withDefaults(spec, document);
 }
 
 void rejectUnknownKeys(const Json& object, const JsonPointer& where,

@@ -145,8 +145,11 @@ void checkFields(const std::vector<ParamSpec>& fields, const std::string& what, 
 // passed checkValue).
 Json withDefaults(const ParamSpec& spec, const Json& value);
 
-// Checks a document against spec and returns it with its defaults; throws ConfigError::all of
-// every mistake, in file.
+// Checks a value (at where) against spec and returns it with its defaults; throws
+// ConfigError::all of every mistake, without a file.
+Json checked(const ParamSpec& spec, const Json& value, const JsonPointer& where);
+
+// checked for a whole document, its mistakes in file.
 Json readDocument(const ParamSpec& spec, const Json& document, const std::string& file);
 
 // The JSON Schema of one value (with its doc and default), nested specs included.
