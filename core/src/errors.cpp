@@ -95,41 +95,33 @@ void ConfigError::refreshMessage() {
   static_cast<std::runtime_error&>(*this) = std::runtime_error(text);
 }
 
-ConfigError ConfigError::inFile(const std::string& file) const {
+template <class Change>
+ConfigError ConfigError::eachChanged(Change change) const {
   ConfigError e = *this;
-  e.file_ = file;
+  change(e, true);
   for (ConfigError& m : e.more_) {
-    if (m.file_.empty()) {
-      m.file_ = file;
-      m.refreshMessage();
-    }
+    change(m, false);
+    m.refreshMessage();
   }
-  e.refreshMessage();
+  e.refreshMessage();  // (after the others: its message holds theirs)
   return e;
+}
+
+ConfigError ConfigError::inFile(const std::string& file) const {
+  return eachChanged([&](ConfigError& e, bool first) {
+    if (first || e.file_.empty()) e.file_ = file;
+  });
 }
 
 ConfigError ConfigError::movedInto(const std::string& file, const std::string& prefix) const {
-  ConfigError e = *this;
-  e.file_ = file;
-  e.pointer_ = prefix + e.pointer_;
-  for (ConfigError& m : e.more_) {
-    m.file_ = file;
-    m.pointer_ = prefix + m.pointer_;
-    m.refreshMessage();
-  }
-  e.refreshMessage();
-  return e;
+  return eachChanged([&](ConfigError& e, bool) {
+    e.file_ = file;
+    e.pointer_ = prefix + e.pointer_;
+  });
 }
 
 ConfigError ConfigError::includedFrom(const std::string& file, const std::string& pointer) const {
-  ConfigError e = *this;
-  e.chain_.push_back({file, pointer});
-  for (ConfigError& m : e.more_) {
-    m.chain_.push_back({file, pointer});
-    m.refreshMessage();
-  }
-  e.refreshMessage();
-  return e;
+  return eachChanged([&](ConfigError& e, bool) { e.chain_.push_back({file, pointer}); });
 }
 
 void ErrorList::add(ConfigError error) {

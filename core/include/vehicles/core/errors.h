@@ -50,6 +50,9 @@ class ConfigError : public std::runtime_error {
 
  private:
   void refreshMessage();
+  // A copy with change(error, is_first) applied to it and to each error with it.
+  template <class Change>
+  ConfigError eachChanged(Change change) const;
   std::string file_, pointer_, expected_, found_;
   std::vector<ConfigError> more_;
   std::size_t omitted_ = 0;
