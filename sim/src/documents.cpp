@@ -4,7 +4,6 @@
 
 #include <set>
 
-#include "document_specs.h"
 #include "referenced_documents.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
@@ -33,12 +32,7 @@ DocumentKind documentKind(const Json& document, const std::string& file) {
 }
 
 std::vector<ConfigWarning> scenarioWarnings(const Scenario& scenario, const Registry& registry) {
-  std::vector<ConfigWarning> out;
-  // The scenario's own numbers (dt_s, ...), as its file has them.
-  if (!scenario.file.empty()) {
-    typicalWarnings(detail::scenarioSpec(), loadJsonFile(scenario.file), JsonPointer(),
-                    scenario.file, out);
-  }
+  std::vector<ConfigWarning> out = scenario.typical_warnings;
   if (scenario.robots.empty()) {
     out.push_back({scenario.file, "",
                    "the scenario places no robots (no \"robots\" and no robots to "

@@ -136,6 +136,7 @@ Scenario scenarioFromJson(const Json& document, const std::string& file,
   try {
     Scenario s;
     s.file = file;
+    typicalWarnings(detail::scenarioSpec(), d, JsonPointer(), file, s.typical_warnings);
     WorldDef& w = s.world;
     w.width_m = d["arena"]["width_m"].get<double>();
     w.height_m = d["arena"]["height_m"].get<double>();

@@ -23,9 +23,9 @@ std::string validateFile(const std::string& path, const Registry& registry,
                          const std::string& robot_model = "",
                          std::vector<ConfigWarning>* warnings = nullptr);
 
-// What is allowed but unusual in a scenario: numbers outside their typical range in its file
-// (read again) and in its vehicles (inline, or each vehicle file once, named by its file), and a
-// scenario that places no robots.
+// What is allowed but unusual in a scenario: numbers outside their typical range in it
+// (Scenario::typical_warnings) and in its vehicles (inline, or each vehicle file once, named by its
+// file), and a scenario that places no robots.
 std::vector<ConfigWarning> scenarioWarnings(const Scenario& scenario, const Registry& registry);
 
 // The JSON Schema (draft-07) of every document kind.

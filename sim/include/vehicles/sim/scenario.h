@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicles/core/params.h"
 #include "vehicles/sim/world.h"
 
 namespace vehicles::sim {
@@ -66,6 +67,9 @@ struct Scenario {
   std::uint64_t world_seed = 0;
   double duration_s = 60.0;
   std::vector<RobotSpec> robots;  // explicit and generated
+  // Its own numbers outside their typical ranges (dt_s, ...), found as it was read; given with
+  // the others by scenarioWarnings.
+  std::vector<ConfigWarning> typical_warnings;
 };
 
 // Parses a scenario; seed and duration_s may be overridden. The generator uses "world_seed"
