@@ -1,5 +1,6 @@
 // Reading a JSON document from a file: syntax errors at line and column, duplicate keys and
-// nesting past a limit refused at their JSON pointer.
+// nesting past a limit refused at their JSON pointer; a file another document names, whose
+// absence is that document's mistake.
 #include <set>
 
 #include "vehicles/core/controller.h"
@@ -71,7 +72,36 @@ class DuplicateKeyCheck {
   std::vector<Frame> frames_;
 };
 
+// An error about the file at path itself, said as the mistake of the key naming it; any other
+// error (inside the file) as it is.
+ConfigError asReferenceError(const ConfigError& e, const std::string& path,
+                             const std::string& referrer, const std::string& pointer,
+                             const std::string& what) {
+  if (e.file() != path || !e.pointer().empty() || e.expected().rfind("a JSON file", 0) != 0) {
+    return e;
+  }
+  return ConfigError(referrer, pointer, what + " (" + path + ")", e.found());
+}
+
 }  // namespace
+
+Json loadReferencedJson(const std::string& path, const std::string& referrer,
+                        const std::string& pointer, const std::string& what) {
+  try {
+    return loadJsonFile(path);
+  } catch (const ConfigError& e) {
+    throw asReferenceError(e, path, referrer, pointer, what);
+  }
+}
+
+void checkReferencedFile(const std::string& path, const std::string& referrer,
+                         const std::string& pointer, const std::string& what) {
+  try {
+    checkRegularFile(path, kMaxDocumentBytes, "a JSON file");
+  } catch (const ConfigError& e) {
+    throw asReferenceError(e, path, referrer, pointer, what);
+  }
+}
 
 Json loadJsonFile(const std::string& path) {
   const std::string text = readRegularFile(path, kMaxDocumentBytes, "a JSON file");

@@ -86,18 +86,8 @@ void readTopLevel(Experiment& e, const Json& document, const std::string& file,
   if (document.contains("record")) e.record = readRecord(document["record"]);
 
   // The base scenario must work as it is.
-  Json base;
-  try {
-    base = loadJsonFile(e.scenario_file);
-  } catch (const ConfigError& err) {
-    // (a file that cannot be read is the mistake of the key that names it)
-    if (err.file() != e.scenario_file || !err.pointer().empty() ||
-        err.expected().rfind("a JSON file", 0) != 0) {
-      throw;
-    }
-    throw ConfigError(file, "/scenario", "the base scenario file (" + e.scenario_file + ")",
-                      err.found());
-  }
+  const Json base =
+      loadReferencedJson(e.scenario_file, file, "/scenario", "the base scenario file");
   try {
     sim::buildWorld(sim::scenarioFromJson(base, e.scenario_file), registry);
   } catch (const ConfigError& err) {

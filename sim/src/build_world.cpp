@@ -8,7 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "referenced_documents.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/files.h"
 #include "vehicles/core/memory_reserve.h"
@@ -23,8 +22,6 @@ std::string lampKey(const LampModel& l) {
 }
 
 }  // namespace
-
-using detail::loadReferenced;
 
 MemoryEstimate estimateMemory(const World& world) {
   MemoryEstimate m;
@@ -94,8 +91,8 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       auto it = vehicles.find(spec.vehicle);
       if (it == vehicles.end())
         it = vehicles
-                 .emplace(spec.vehicle, loadReferenced(spec.vehicle, scenario.file, spec.vehicle_at,
-                                                       "a vehicle file"))
+                 .emplace(spec.vehicle, loadReferencedJson(spec.vehicle, scenario.file,
+                                                           spec.vehicle_at, "a vehicle file"))
                  .first;
       vehicle = &it->second;
     }
@@ -132,7 +129,7 @@ World buildWorld(const Scenario& scenario, const Registry& registry) {
       auto m = models.find(model_file);
       if (m == models.end()) {
         const Json model_document =
-            loadReferenced(model_file, named_in, named_at, "a robot model file");
+            loadReferencedJson(model_file, named_in, named_at, "a robot model file");
         try {
           m = models
                   .emplace(model_file, std::make_shared<const RobotModel>(

@@ -4,7 +4,6 @@
 
 #include <set>
 
-#include "referenced_documents.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/files.h"
@@ -80,7 +79,7 @@ std::string validateFile(const std::string& path, const Registry& registry,
         model_document = loadJsonFile(model_file);
       } else if (document.contains("robot") && document["robot"].is_string()) {
         model_file = resolvePath(path, document["robot"].get<std::string>());
-        model_document = detail::loadReferenced(model_file, path, "/robot", "a robot model file");
+        model_document = loadReferencedJson(model_file, path, "/robot", "a robot model file");
       }
       if (!model_file.empty()) {
         const RobotModel m = robotModelFromJson(model_document, model_file);

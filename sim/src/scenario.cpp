@@ -13,6 +13,7 @@
 #include "document_specs.h"
 #include "floor_json.h"
 #include "numbers.h"
+#include "vehicles/core/controller.h"
 #include "vehicles/core/files.h"
 #include "vehicles/core/memory_reserve.h"
 #include "vehicles/core/random.h"
@@ -103,9 +104,9 @@ Json readScenarioDocument(const Json& document, const std::string& file) {
     if (it == object.end() || !it->is_string()) return;
     const std::string path = resolvePath(file, it->get<std::string>());
     try {
-      checkRegularFile(path, kMaxDocumentBytes, "a JSON file");
+      checkReferencedFile(path, "", (at / key).to_string(), what);
     } catch (const ConfigError& e) {
-      errors.add(ConfigError("", (at / key).to_string(), what + " (" + path + ")", e.found()));
+      errors.add(e);
     }
   };
   if (document.is_object()) {

@@ -94,6 +94,15 @@ class Controller {
 // Reads and parses a JSON file; ConfigError naming the file and line:column on a syntax error.
 Json loadJsonFile(const std::string& path);
 
+// Reads a JSON file that another document (referrer) names at pointer. When the file cannot be
+// read (missing, not a regular file, too large), the mistake is the referrer's, at that key:
+// "expected WHAT (path), found no such file"; a mistake inside the file names the file itself.
+Json loadReferencedJson(const std::string& path, const std::string& referrer,
+                        const std::string& pointer, const std::string& what);
+// Throws what loadReferencedJson would when the file cannot be read, without reading it.
+void checkReferencedFile(const std::string& path, const std::string& referrer,
+                         const std::string& pointer, const std::string& what);
+
 // Builds a controller from a document that is either a vehicle ({"controller": {...}, optional
 // "robot", "name", "description", "$schema"}) or a bare controller ({"behaviors", "arbiter"}).
 Controller controllerFromDocument(const Json& document, const Registry& registry,
