@@ -84,11 +84,14 @@ Proposal Wiring::step(const Percept& percept) {
   if (def_.weights) {
     const auto& weights = *def_.weights;
     if (weights.size() != 2 || weights[0].size() != n || weights[1].size() != n) {
-      // (append, not operator+: GCC 12 warns falsely about "x" + std::string temporaries)
-      std::string shape = std::to_string(weights.size()).append(" rows of");
-      for (const auto& row : weights) shape.append(" ").append(std::to_string(row.size()));
-      throw PerceptError("behaviour weights must be 2 rows of " + std::to_string(n) +
-                         " (the size of sensor group \"" + def_.sensor + "\"), not " + shape);
+      // (said as validate says it, with no file: a host that did not check the model first)
+      const auto m = misfit(def_.sensor, n);
+      throw PerceptError(std::string("behaviour ")
+                             .append(m->key)
+                             .append(" must be ")
+                             .append(m->expected)
+                             .append(", not ")
+                             .append(m->found));
     }
     w0 = weights[0].data();
     w1 = weights[1].data();
