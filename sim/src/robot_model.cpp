@@ -109,8 +109,6 @@ LampModel readLamp(const Json& v, const JsonPointer& at) {
   return l;
 }
 
-Json lampSchema() { return paramSchema(detail::lampSpec("lamp")); }
-
 namespace {
 
 // A model document with its "base" (another model file, relative to it) merged in: the base's
@@ -219,7 +217,7 @@ RobotModel robotModelFromJson(const Json& given, const std::string& file) {
       one = ConfigError(from, one.pointer(), one.expected(), one.found());
       if (from != file) one = one.includedFrom(file, "/base");
     }
-    throw ConfigError::all(std::move(each));
+    throw ConfigError::all(std::move(each), e.omitted());
   }
 }
 

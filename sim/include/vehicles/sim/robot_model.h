@@ -173,10 +173,9 @@ std::vector<std::string> groupNames(const RobotModel& model);
 void checkSensorGroups(const Controller& controller, const RobotModel& model,
                        const std::string& file, const std::string& prefix = "");
 
-// Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}), checked
-// against its spec, with its defaults; throws
-// ConfigError at its pointer. Also used for a scenario's robots[].lamp.
+// Reads a lamp object ({"x_m", "y_m", "z_m", "intensity", "attenuation", "ambient"}) checked
+// against its spec, with its defaults; throws ConfigError at its pointer for an attenuation of
+// all 0. Also used for a scenario's robots[].lamp.
 LampModel readLamp(const Json& value, const JsonPointer& at);
-Json lampSchema();
 
 }  // namespace vehicles::sim
