@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
@@ -206,28 +207,27 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
   }
   const JsonPointer at = where / kind;
   const Json& arg = value[kind];
+  // Only the kind's own keys, as conditionKinds declares them.
+  const bool vowel = std::string_view("aeiou").find(kind.front()) != std::string_view::npos;
+  rejectUnknownKeys(value, where, kindKeys(kind),
+                    std::string(vowel ? "an" : "a") + " \"" + kind + "\" condition");
 
   if (kind == "received") {
-    rejectUnknownKeys(value, where, kindKeys(kind), "a \"received\" condition");
     const int channel =
         value.contains("channel") ? readChannel(value["channel"], where / "channel") : -1;
     return std::make_unique<Received>(Symbol(nonEmptyString(arg, at, "a payload string")), channel);
   }
   if (kind == "sent") {
-    rejectUnknownKeys(value, where, kindKeys(kind), "a \"sent\" condition");
     return std::make_unique<Sent>(Symbol(nonEmptyString(arg, at, "a payload string")));
   }
   if (kind == "flag") {
-    rejectUnknownKeys(value, where, kindKeys(kind), "a \"flag\" condition");
     return std::make_unique<FlagSet>(Symbol(nonEmptyString(arg, at, "a flag name")));
   }
   if (kind == "in_state_for_s") {
-    rejectUnknownKeys(value, where, kindKeys(kind), "an \"in_state_for_s\" condition");
     return std::make_unique<InStateFor>(
         readNumber(arg, at, 0.0, std::numeric_limits<double>::infinity()));
   }
   if (kind == "sensor") {
-    rejectUnknownKeys(value, where, kindKeys(kind), "a \"sensor\" condition");
     const std::vector<std::string> statistics(kindKeys(kind).begin() + 1, kindKeys(kind).end());
     const std::string group = nonEmptyString(arg, at, "a sensor group name");
     std::string stat;
@@ -252,7 +252,6 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
     return std::make_unique<SensorThreshold>(group, s, stat.ends_with("_above"), level);
   }
   // all / any / not
-  rejectUnknownKeys(value, where, kindKeys(kind), "an \"" + kind + "\" condition");
   std::vector<std::unique_ptr<Condition>> parts;
   if (kind == "not") {
     parts.push_back(parseCondition(arg, at));
