@@ -120,12 +120,7 @@ void checkAnalysisAgainst(const AnovaSpec& a, const Experiment& e, ErrorList& er
                  const std::vector<std::string>& known) {
     errors.add(ConfigError(a.file, where.to_string(), expected, quoted(found, known)));
   };
-  std::vector<std::string> numeric;
-  for (const auto& specs : e.metric_measures) {
-    for (const MeasureSpec& m : specs) {
-      if (m.categories.empty()) numeric.push_back(m.name);
-    }
-  }
+  const std::vector<std::string> numeric = e.measureNames(false);
   if (!among(a.dv, numeric)) {
     add(at / "dv", "a numeric measure of the metrics: " + joinNames(numeric), a.dv, numeric);
   }

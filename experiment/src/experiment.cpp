@@ -81,6 +81,16 @@ const MeasureSpec* Experiment::measure(const std::string& name) const {
   return nullptr;
 }
 
+std::vector<std::string> Experiment::measureNames(bool categorical) const {
+  std::vector<std::string> out;
+  for (const auto& specs : metric_measures) {
+    for (const MeasureSpec& s : specs) {
+      if (s.categories.empty() != categorical) out.push_back(s.name);
+    }
+  }
+  return out;
+}
+
 std::size_t Experiment::cells() const {
   std::size_t n = 1;
   for (const Factor& f : factors) n *= f.levels.size();

@@ -23,16 +23,6 @@ std::vector<std::string> stringList(const Json& object, const JsonPointer& at, c
   return out;
 }
 
-std::vector<std::string> numericMeasures(const Experiment& e) {
-  std::vector<std::string> out;
-  for (const auto& specs : e.metric_measures) {
-    for (const MeasureSpec& m : specs) {
-      if (m.categories.empty()) out.push_back(m.name);
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 void readOutputs(Experiment& e, const Json& document, const std::string& file) {
@@ -43,15 +33,9 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
     e.summary.categorical = stringList(s, at, "categorical");
     e.summary.numeric = stringList(s, at, "numeric");
     auto check = [&](const std::vector<std::string>& names, const char* key, bool categorical) {
+      const std::vector<std::string> known = e.measureNames(categorical);
       for (std::size_t i = 0; i < names.size(); ++i) {
-        const MeasureSpec* spec = nullptr;
-        std::vector<std::string> known;
-        for (const auto& specs : e.metric_measures) {
-          for (const MeasureSpec& ms2 : specs) {
-            if (categorical == !ms2.categories.empty()) known.push_back(ms2.name);
-            if (ms2.name == names[i]) spec = &ms2;
-          }
-        }
+        const MeasureSpec* spec = e.measure(names[i]);
         if (!spec || categorical == spec->categories.empty()) {
           throw ConfigError("", (at / key / i).to_string(),
                             std::string(categorical ? "a categorical" : "a numeric") +
@@ -63,11 +47,8 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
     check(e.summary.categorical, "categorical", true);
     check(e.summary.numeric, "numeric", false);
   } else {
-    for (const auto& specs : e.metric_measures) {
-      for (const MeasureSpec& s : specs) {
-        (s.categories.empty() ? e.summary.numeric : e.summary.categorical).push_back(s.name);
-      }
-    }
+    e.summary.categorical = e.measureNames(true);
+    e.summary.numeric = e.measureNames(false);
   }
   if (document.contains("compare")) {
     const Json& c = document["compare"];
@@ -98,18 +79,11 @@ void readOutputs(Experiment& e, const Json& document, const std::string& file) {
                         "one of the levels of " + spec.factor + ": " + joinNames(labels),
                         "\"" + spec.baseline + "\"" + didYouMean(spec.baseline, labels));
     }
-    spec.measures = stringList(c, at, "measures");
-    if (!c.contains("measures")) {
-      for (const auto& specs : e.metric_measures) {
-        for (const MeasureSpec& m : specs) {
-          if (m.categories.empty()) spec.measures.push_back(m.name);
-        }
-      }
-    }
+    spec.measures = c.contains("measures") ? stringList(c, at, "measures") : e.measureNames(false);
     for (std::size_t i = 0; i < spec.measures.size(); ++i) {
       const MeasureSpec* m = e.measure(spec.measures[i]);
       if (!m || !m->categories.empty()) {
-        const std::vector<std::string> known = numericMeasures(e);
+        const std::vector<std::string> known = e.measureNames(false);
         throw ConfigError("", (at / "measures" / i).to_string(),
                           "a numeric measure of the metrics: " + joinNames(known),
                           "\"" + spec.measures[i] + "\"" + didYouMean(spec.measures[i], known));

@@ -88,6 +88,8 @@ struct Experiment {
 
   // The spec of a measure by name (nullptr when no metric reports it).
   const MeasureSpec* measure(const std::string& name) const;
+  // The names of its categorical (or else numeric) measures, in metric order.
+  std::vector<std::string> measureNames(bool categorical) const;
   SummarySpec summary;
   // The "analysis" entry: repeated-measures ANOVAs of runs.csv that the sweep prints and
   // writes (analysis.txt, analysis.json) with their figures. Checked at load: dv a numeric
