@@ -25,16 +25,9 @@ void walk(const Json& value, const JsonPointer& at, const Registry& registry,
                              ? registry.find(type->get_ref<const std::string&>())
                              : nullptr;
   for (const auto& [key, child] : value.items()) {
+    // (a node's own numbers; nested nodes are walked in turn)
     const ParamSpec* spec = info ? info->param(key) : nullptr;
-    if (spec && child.is_number() && spec->type == ParamType::Number) {
-      const double v = child.get<double>();
-      if (v < spec->typical_min || v > spec->typical_max) {
-        out.push_back({file, (at / key).to_string(),
-                       fmt::format("\"{}\" is {}, outside its typical range {} to {} ({}){}", key,
-                                   child.dump(), spec->typical_min, spec->typical_max, spec->doc,
-                                   spec->typical_hint.empty() ? "" : "; " + spec->typical_hint)});
-      }
-    }
+    if (spec && spec->type == ParamType::Number) typicalWarnings(*spec, child, at / key, file, out);
     walk(child, at / key, registry, file, out);
   }
 }
