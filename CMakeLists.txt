@@ -57,8 +57,13 @@ function(vehicles_module name)
   target_link_libraries(vehicles_${name} PUBLIC ${ARGN}
                         PRIVATE $<BUILD_INTERFACE:vehicles_warnings> $<BUILD_INTERFACE:vehicles_fuzz_coverage>)
   install(TARGETS vehicles_${name} EXPORT vehiclesTargets ARCHIVE DESTINATION lib)
-  install(DIRECTORY include/ DESTINATION include)
+  install(DIRECTORY include/ DESTINATION include PATTERN "*.in" EXCLUDE)
 endfunction()
+
+# vehicles/version.h, generated into the build tree and installed with the headers.
+configure_file(core/include/vehicles/version.h.in
+  ${PROJECT_BINARY_DIR}/generated/include/vehicles/version.h @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/vehicles/version.h DESTINATION include/vehicles)
 
 add_subdirectory(core)
 add_subdirectory(behaviors)

@@ -13,6 +13,7 @@
 #include "vehicles/core/files.h"
 #include "vehicles/experiment/experiment.h"
 #include "vehicles/sim/scenario.h"
+#include "vehicles/version.h"
 
 namespace vehicles::experiment {
 
@@ -273,7 +274,7 @@ void readFactors(Experiment& e, const Json& document, std::set<std::string>& col
 // The hash over everything that affects the runs.
 void hashExperiment(Experiment& e) {
   // The version is part of the hash: a newer build may compute different runs.
-  Json hashed = {{"version", VEHICLES_VERSION},
+  Json hashed = {{"version", VEHICLES_VERSION_STRING},
                  {"scenario", e.scenario},
                  {"duration_s", e.duration_s ? Json(*e.duration_s) : Json(nullptr)},
                  {"worlds", e.worlds},

@@ -18,6 +18,7 @@
 #include "vehicles/core/files.h"
 #include "vehicles/experiment/files.h"
 #include "vehicles/experiment/progress.h"
+#include "vehicles/version.h"
 
 namespace vehicles::experiment {
 
@@ -205,7 +206,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
   Json manifest = {
       {"experiment", fs::absolute(e.file).lexically_normal().string()},
       {"config_hash", e.config_hash},
-      {"version", VEHICLES_VERSION},
+      {"version", VEHICLES_VERSION_STRING},
       {"command", o.command_line},
       {"started", started},
       {"finished", utcNow()},
@@ -325,7 +326,7 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
   }
   const Json manifest = {{"experiment", fs::absolute(e.file).lexically_normal().string()},
                          {"config_hash", e.config_hash},
-                         {"version", VEHICLES_VERSION},
+                         {"version", VEHICLES_VERSION_STRING},
                          {"command", command_line},
                          {"started", started},
                          {"finished", utcNow()},
