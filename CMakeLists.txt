@@ -6,6 +6,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Install locations (bin, include, lib or Debian's multiarch lib/<triplet> under /usr, share).
+include(GNUInstallDirs)
 
 option(VEHICLES_WERROR "Treat warnings in the project's own code as errors" ON)
 option(VEHICLES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -25,12 +27,18 @@ add_library(vehicles_warnings INTERFACE)
 # (Box2D style), which -Wextra would flag.
 target_compile_options(vehicles_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
                        $<$<BOOL:${VEHICLES_WERROR}>:-Werror>)
+# (The same sanitizer options go to the installed vehicles::vehicles and vehicles::plugin_api, so
+# that what is built against a sanitizer build links and loads.)
+set(vehicles_sanitizer_compile_options "")
+set(vehicles_sanitizer_link_options "")
 if(VEHICLES_SANITIZE)
+  set(vehicles_sanitizer_compile_options -fsanitize=address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  set(vehicles_sanitizer_link_options -fsanitize=address,undefined)
   # -O1: the sanitizers' usual level; it builds in about half the time of -O2 and still runs
   # the tests quickly.
-  target_compile_options(vehicles_warnings INTERFACE -O1 -fsanitize=address,undefined
-                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  target_link_options(vehicles_warnings INTERFACE -fsanitize=address,undefined)
+  target_compile_options(vehicles_warnings INTERFACE -O1 ${vehicles_sanitizer_compile_options})
+  target_link_options(vehicles_warnings INTERFACE ${vehicles_sanitizer_link_options})
 endif()
 
 # libFuzzer's coverage instrumentation, for the project's libraries (the fuzz targets' code
@@ -46,24 +54,29 @@ endif()
 
 # vehicles_module(NAME DEPS...): one static library per module folder, aliased vehicles::NAME.
 # Only the listed modules are linked, so the link graph enforces the arrows of docs/architecture.md
-# (Modules and the only links between them).
+# (Modules and the only links between them). Each module is recorded (the global property
+# VEHICLES_MODULES, its include folder in VEHICLES_MODULE_INCLUDE_DIRS) for the package's
+# vehicles::vehicles and vehicles::plugin_api below.
 function(vehicles_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   add_library(vehicles_${name} STATIC ${sources})
   add_library(vehicles::${name} ALIAS vehicles_${name})
   set_target_properties(vehicles_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME vehicles_${name})
   target_include_directories(vehicles_${name} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vehicles_${name} PUBLIC ${ARGN}
                         PRIVATE $<BUILD_INTERFACE:vehicles_warnings> $<BUILD_INTERFACE:vehicles_fuzz_coverage>)
-  install(TARGETS vehicles_${name} EXPORT vehiclesTargets ARCHIVE DESTINATION lib)
-  install(DIRECTORY include/ DESTINATION include PATTERN "*.in" EXCLUDE)
+  install(TARGETS vehicles_${name} EXPORT vehiclesTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
+  set_property(GLOBAL APPEND PROPERTY VEHICLES_MODULES vehicles_${name})
+  set_property(GLOBAL APPEND PROPERTY VEHICLES_MODULE_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
 endfunction()
 
 # vehicles/version.h, generated into the build tree and installed with the headers.
 configure_file(core/include/vehicles/version.h.in
   ${PROJECT_BINARY_DIR}/generated/include/vehicles/version.h @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/generated/include/vehicles/version.h DESTINATION include/vehicles)
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/vehicles/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vehicles)
 
 add_subdirectory(core)
 add_subdirectory(behaviors)
@@ -73,6 +86,50 @@ add_subdirectory(sim)
 add_subdirectory(experiment)
 add_subdirectory(viewer)
 add_subdirectory(cli)
+
+# The package's two targets, after every module (including plugins/, when it exists):
+# vehicles::vehicles links every module, for programs and unit tests; vehicles::plugin_api has
+# the headers of every module and of the header-only libraries they use, and no framework
+# library: a plug-in uses the framework's code of the `vehicles` command that loads it
+# (cmake/vehiclesPlugin.cmake).
+get_property(vehicles_modules GLOBAL PROPERTY VEHICLES_MODULES)
+get_property(vehicles_module_includes GLOBAL PROPERTY VEHICLES_MODULE_INCLUDE_DIRS)
+if(TARGET vehicles_plugins AND NOT vehicles_plugins IN_LIST vehicles_modules)
+  list(APPEND vehicles_modules vehicles_plugins)
+endif()
+add_library(vehicles_all INTERFACE)
+add_library(vehicles::vehicles ALIAS vehicles_all)
+set_target_properties(vehicles_all PROPERTIES EXPORT_NAME vehicles)
+target_link_libraries(vehicles_all INTERFACE ${vehicles_modules})
+target_compile_features(vehicles_all INTERFACE cxx_std_20)
+target_compile_options(vehicles_all INTERFACE ${vehicles_sanitizer_compile_options})
+target_link_options(vehicles_all INTERFACE ${vehicles_sanitizer_link_options})
+
+add_library(vehicles_plugin_api INTERFACE)
+add_library(vehicles::plugin_api ALIAS vehicles_plugin_api)
+set_target_properties(vehicles_plugin_api PROPERTIES EXPORT_NAME plugin_api)
+foreach(dir ${vehicles_module_includes} ${PROJECT_BINARY_DIR}/generated/include)
+  target_include_directories(vehicles_plugin_api INTERFACE $<BUILD_INTERFACE:${dir}>)
+endforeach()
+target_include_directories(vehicles_plugin_api INTERFACE
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# (fmt is a shared library: the plug-in and the command use the same one)
+target_link_libraries(vehicles_plugin_api INTERFACE nlohmann_json::nlohmann_json Eigen3::Eigen
+                      fmt::fmt)
+target_compile_features(vehicles_plugin_api INTERFACE cxx_std_20)
+target_compile_options(vehicles_plugin_api INTERFACE ${vehicles_sanitizer_compile_options})
+target_link_options(vehicles_plugin_api INTERFACE ${vehicles_sanitizer_link_options})
+install(TARGETS vehicles_all vehicles_plugin_api EXPORT vehiclesTargets)
+include(cmake/vehiclesPlugin.cmake)
+
+# The shipped data, found at run time by `vehicles --data-dir` (cli/data_dir.cpp): the robot
+# models, vehicles, scenarios and experiments, the schema they name ("$schema":
+# "../../schema/vehicles.schema.json") and the examples' sources, for reading.
+set(VEHICLES_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/vehicles)
+install(DIRECTORY configs/ DESTINATION ${VEHICLES_INSTALL_DATADIR}/configs)
+install(FILES schema/vehicles.schema.json DESTINATION ${VEHICLES_INSTALL_DATADIR}/schema)
+install(DIRECTORY examples/ DESTINATION ${VEHICLES_INSTALL_DATADIR}/examples
+  PATTERN "build" EXCLUDE)
 
 if(VEHICLES_BUILD_TESTS)
   enable_testing()
@@ -85,12 +142,42 @@ if(VEHICLES_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# find_package(vehicles) for users' own behaviours.
+# find_package(vehicles) for users' own behaviours and plug-ins (docs/extending.md).
 include(CMakePackageConfigHelpers)
-install(EXPORT vehiclesTargets NAMESPACE vehicles:: DESTINATION lib/cmake/vehicles)
+set(VEHICLES_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/vehicles)
+install(EXPORT vehiclesTargets NAMESPACE vehicles:: DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
 configure_package_config_file(cmake/vehiclesConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake INSTALL_DESTINATION lib/cmake/vehicles)
+  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake INSTALL_DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake
-  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfigVersion.cmake DESTINATION lib/cmake/vehicles)
+  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfigVersion.cmake cmake/vehiclesPlugin.cmake
+  DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
+
+# The Debian package: `cpack -G DEB` in the build folder (docs/extending.md). One package holds
+# the command, the libraries, the headers, the CMake package and the data, under /usr. Depends:
+# what the command needs to run (from `ldd vehicles`; no dpkg-shlibdeps, so dpkg-dev is not
+# needed). Recommends: what find_package(vehicles) finds through find_dependency, i.e. what an
+# outside project needs to build against it; apt installs them by default, and the command
+# runs without them.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CPACK_GENERATOR DEB)
+  set(CPACK_PACKAGE_NAME vehicles)
+  set(CPACK_PACKAGE_VENDOR "the vehicles authors")
+  set(VEHICLES_PACKAGE_MAINTAINER
+      "vehicles maintainers <maintainers@users.noreply.vehicles.example>"
+      CACHE STRING "The Debian package's Maintainer field")
+  set(CPACK_PACKAGE_CONTACT "${VEHICLES_PACKAGE_MAINTAINER}")
+  set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+  set(CPACK_PACKAGE_DESCRIPTION "The vehicles command (validate, run, sweep, compare, view, \
+analyze), the C++ framework's static libraries and headers with its CMake package \
+(find_package(vehicles), vehicles_add_plugin), robot models, example configs and the JSON \
+Schema of the documents.")
+  set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+  set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+  set(CPACK_DEBIAN_PACKAGE_SECTION science)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6 (>= 2.34), libgcc-s1, libstdc++6 (>= 12), libfmt9")
+  set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
+      "cmake (>= 3.25), g++, libeigen3-dev (>= 3.3), nlohmann-json3-dev (>= 3.10), libfmt-dev, libboost-dev (>= 1.74)")
+  include(CPack)
+endif()
