@@ -11,8 +11,10 @@
 #include <vector>
 
 #include "commands.h"
+#include "data_dir.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/sim/scenario.h"
+#include "vehicles/version.h"
 
 namespace vehicles::cli {
 
@@ -119,6 +121,23 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
   Values* v = values_.get();
   CLI::App& app = app_;
   app.require_subcommand(1);
+  // Two flags that print one line and exit 0 without a command. CLI11's version flag throws
+  // CallForVersion from the parse, whose text main() prints (CLI::App::exit); --data-dir does the
+  // same with the folder it found, and is a usage error naming both places when there is none.
+  app.set_version_flag("--version", std::string("vehicles ") + VEHICLES_VERSION_STRING,
+                       "print the version (vehicles X.Y.Z) and exit");
+  app.add_flag_callback(
+      "--data-dir",
+      [] {
+        if (const auto dir = dataDir()) throw CLI::CallForVersion(dir->string(), 0);
+        struct NotFound : CLI::ParseError {
+          NotFound() : ParseError("DataDirNotFound", dataDirNotFound(), 1) {}
+        };
+        throw NotFound();
+      },
+      "print the folder of the shipped data (configs/, schema/, examples/) and exit: "
+      "PREFIX/share/vehicles for the command installed in PREFIX/bin, else the source tree it "
+      "was built from");
 
   auto* validate = app.add_subcommand(
       "validate", "check files of any kind (vehicles, robot models, scenarios, experiments, ...)");
