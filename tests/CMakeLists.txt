@@ -46,10 +46,12 @@ add_subdirectory(mistakes)
 add_subdirectory(fuzz)
 # The replay page in a real browser: once, in the release build (the page does not depend on the
 # sanitizers; the ASan build checks `vehicles view` itself through tests/cli).
-# Sweeps on a real scheduler (Slurm, GNU parallel): once too, in the release build.
+# Sweeps on a real scheduler (Slurm, GNU parallel): once too, in the release build. The installed
+# and the Debian package likewise (tests/package/).
 if(NOT VEHICLES_SANITIZE)
   add_subdirectory(browser)
   add_subdirectory(cluster)
+  add_subdirectory(package)
 endif()
 
 # The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
