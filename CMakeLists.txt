@@ -156,10 +156,10 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake
 
 # The Debian package: `cpack -G DEB` in the build folder (docs/extending.md). One package holds
 # the command, the libraries, the headers, the CMake package and the data, under /usr. Depends:
-# what the command needs to run (from `ldd vehicles`; no dpkg-shlibdeps, so dpkg-dev is not
-# needed). Recommends: what find_package(vehicles) finds through find_dependency, i.e. what an
-# outside project needs to build against it; apt installs them by default, and the command
-# runs without them.
+# the shared libraries the command needs to run, written out (what dpkg-shlibdeps says of a
+# Debian 12 build; written here so that making the package needs no dpkg-dev). Recommends: what
+# find_package(vehicles) finds through find_dependency, i.e. what an outside project needs to
+# build against it; apt installs them by default, and the command runs without them.
 if(PROJECT_IS_TOP_LEVEL)
   set(CPACK_GENERATOR DEB)
   set(CPACK_PACKAGE_NAME vehicles)
@@ -176,8 +176,9 @@ Schema of the documents.")
   set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
   set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
   set(CPACK_DEBIAN_PACKAGE_SECTION science)
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6 (>= 2.34), libgcc-s1, libstdc++6 (>= 12), libfmt9")
-  set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
-      "cmake (>= 3.25), g++, libeigen3-dev (>= 3.3), nlohmann-json3-dev (>= 3.10), libfmt-dev, libboost-dev (>= 1.74)")
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS
+      "libc6 (>= 2.35), libfmt9 (>= 9.1.0+ds1), libgcc-s1 (>= 3.4), libstdc++6 (>= 12)")
+  set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "cmake (>= 3.25), g++, libeigen3-dev (>= 3.3), \
+nlohmann-json3-dev (>= 3.10), libfmt-dev, libboost-dev (>= 1.74)")
   include(CPack)
 endif()

@@ -17,6 +17,7 @@ import glob
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -200,6 +201,11 @@ def check_outside_project(opts):
               "vehicles_plugin_info, defines no vehicles_symbol_table_marker")
 
 
+def package_names(depends):
+    """The package names of a Depends field: "a (>= 1), b" -> ["a", "b"]."""
+    return sorted(item.split("(")[0].strip() for item in depends.split(",") if item.strip())
+
+
 def check_deb(opts):
     with tempfile.TemporaryDirectory(prefix="vehicles-deb-") as d:
         out = ran([opts.cpack, "-G", "DEB", "-B", d], "cpack -G DEB", cwd=opts.build)
@@ -239,6 +245,20 @@ def check_deb(opts):
         tree = os.path.join(d, "extracted")
         ran(["dpkg-deb", "-x", deb, tree], "dpkg-deb -x")
         check_command(opts, os.path.join(tree, "usr"), "extracted .deb")
+
+        # Depends is written out in CMakeLists.txt; where dpkg-dev is installed, it must name
+        # the packages dpkg-shlibdeps finds for the command (their versions may differ).
+        if shutil.which("dpkg-shlibdeps"):
+            work = os.path.join(d, "shlibdeps")
+            os.makedirs(os.path.join(work, "debian"))
+            open(os.path.join(work, "debian", "control"), "w").close()
+            found = ran(["dpkg-shlibdeps", "-O", os.path.join(tree, "usr", "bin", "vehicles")],
+                        "dpkg-shlibdeps", cwd=work)
+            shlibs = package_names(found.split("=", 1)[1])
+            expect(package_names(fields["Depends"]) == shlibs,
+                   "Depends (%s) names other packages than dpkg-shlibdeps (%s): update "
+                   "CPACK_DEBIAN_PACKAGE_DEPENDS" % (fields["Depends"], found.strip()))
+            print("Depends names what dpkg-shlibdeps finds: %s" % ", ".join(shlibs))
 
 
 def main():
