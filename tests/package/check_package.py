@@ -118,6 +118,11 @@ def check_install(opts):
             data = ran([link, "--data-dir"], "vehicles --data-dir through a link").strip()
             expect(data == os.path.realpath(os.path.join(prefix, "share", "vehicles")),
                    "vehicles --data-dir through a link printed %r" % data)
+    # The command in its build folder, which has no share/vehicles beside it: the source tree.
+    data = ran([opts.vehicles, "--data-dir"],
+               "the build folder's vehicles --data-dir").strip()
+    expect(data == os.path.realpath(opts.source),
+           "the build folder's vehicles --data-dir printed %r, not the source tree" % data)
 
 
 OUTSIDE_CMAKE = """cmake_minimum_required(VERSION 3.25)
@@ -264,6 +269,8 @@ def check_deb(opts):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build", required=True, help="the build folder")
+    parser.add_argument("--source", required=True, help="the source folder it was built from")
+    parser.add_argument("--vehicles", required=True, help="the build folder's vehicles command")
     parser.add_argument("--cmake", required=True)
     parser.add_argument("--cpack", required=True)
     parser.add_argument("--cxx", required=True, help="the build's C++ compiler")
