@@ -213,6 +213,15 @@ double vote(const Proposal& proposal, const Candidate& candidate, double spread)
   return std::exp(-distance2(proposal, candidate) / (2.0 * spread * spread));
 }
 
+namespace {
+
+std::vector<ParamSpec> stateMachineParams() {
+  return {param::string("initial", nullptr, "the state at the start"), detail::statesSpec(),
+          detail::transitionsSpec()};
+}
+
+}  // namespace
+
 void registerArbiters(Registry& registry) {
   registry.add(
       {.name = "subsumption",
@@ -264,9 +273,12 @@ void registerArbiters(Registry& registry) {
   registry.add({.name = "state_machine",
                 .kind = NodeKind::Arbiter,
                 .doc = "states with their own arbiter; transitions on conditions, with actions",
-                .params = {param::string("initial", nullptr, "the state at the start"),
-                           detail::statesSpec(), detail::transitionsSpec()},
+                .params = stateMachineParams(),
                 .make_arbiter = detail::makeStateMachine});
+}
+
+void redeclareStateMachine(Registry& registry) {
+  registry.redeclare("state_machine", stateMachineParams());
 }
 
 }  // namespace vehicles::arbiters

@@ -13,6 +13,17 @@ namespace vehicles::arbiters::detail {
 
 namespace {
 
+// "send, set or clear" and any added action kinds.
+std::string actionNames() {
+  std::vector<std::string> names;
+  for (const TypeInfo& kind : actionKinds()) names.push_back(kind.name);
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out.append(i == 0 ? "" : i + 1 == names.size() ? " or " : ", ").append(names[i]);
+  }
+  return out;
+}
+
 bool isActive(const Arbitration& r, const Input& in) {
   return r.proposal.activation > in.threshold;
 }
@@ -47,13 +58,13 @@ class StateMachine : public Arbiter {
   std::size_t messagesPerTick() const override {
     const auto whileSends = [&](std::size_t s) {
       std::size_t n = 0;
-      for (const Rule& r : states_[s].rules) n += r.actions.send.size();
+      for (const Rule& r : states_[s].rules) n += r.actions.messagesPerRun();
       return n;
     };
     std::size_t most = 0;
     for (std::size_t s = 0; s < states_.size(); ++s) most = std::max(most, whileSends(s));
     for (const Transition& t : transitions_) {
-      most = std::max(most, t.actions.send.size() + whileSends(t.to));
+      most = std::max(most, t.actions.messagesPerRun() + whileSends(t.to));
     }
     return most;
   }
@@ -155,7 +166,7 @@ std::unique_ptr<Arbiter> makeStateMachine(const Params& p, BuildContext& ctx) {
         if (rules[i].contains("when")) rule.when = parseCondition(rules[i]["when"], rat / "when");
         rule.actions = parseActions(rules[i], rat);
         if (rule.actions.empty()) {
-          throw ConfigError("", rat.to_string(), "a rule with an action (send, set or clear)",
+          throw ConfigError("", rat.to_string(), "a rule with an action (" + actionNames() + ")",
                             "none");
         }
         state.rules.push_back(std::move(rule));

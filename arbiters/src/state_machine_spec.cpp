@@ -20,6 +20,13 @@ std::vector<ParamSpec> actionFields() {
   return out;
 }
 
+// A rule needs one of the action keys.
+Json anyActionRequired() {
+  Json out = Json::array();
+  for (const TypeInfo& kind : actionKinds()) out.push_back({{"required", {kind.name}}});
+  return out;
+}
+
 ParamSpec condition(std::string name, std::string doc) {
   return param::json(std::move(name), nullptr, {{"$ref", "#/definitions/condition"}},
                      std::move(doc));
@@ -34,9 +41,7 @@ ParamSpec statesSpec() {
   const ParamSpec rule =
       param::object("", "a rule", std::move(rule_fields),
                     "actions taken every tick the state is active and the condition holds")
-          .alsoInSchema(
-              {{"anyOf",
-                {{{"required", {"send"}}}, {{"required", {"set"}}}, {{"required", {"clear"}}}}}});
+          .alsoInSchema({{"anyOf", anyActionRequired()}});
   const ParamSpec state =
       param::object("", "a state",
                     {param::json("arbiter", nullptr, {{"$ref", "#/definitions/entry"}},

@@ -12,35 +12,30 @@ namespace vehicles {
 
 namespace {
 
-// The keys of each kind of condition, as conditionKinds declares them (the first names it).
-const std::vector<std::vector<std::string>>& conditionKeys() {
-  static const std::vector<std::vector<std::string>> keys = [] {
-    std::vector<std::vector<std::string>> out;
-    for (const TypeInfo& kind : conditionKinds()) {
-      std::vector<std::string> names;
-      for (const ParamSpec& p : kind.params) names.push_back(p.name);
-      out.push_back(std::move(names));
-    }
-    return out;
-  }();
-  return keys;
+// The keys of each kind of condition, as conditionKinds declares them (the first names it);
+// built-in and added kinds.
+std::vector<std::vector<std::string>> conditionKeys() {
+  std::vector<std::vector<std::string>> out;
+  for (const TypeInfo& kind : conditionKinds()) {
+    std::vector<std::string> names;
+    for (const ParamSpec& p : kind.params) names.push_back(p.name);
+    out.push_back(std::move(names));
+  }
+  return out;
 }
 
-const std::vector<std::string>& kindKeys(const std::string& kind) {
-  for (const auto& keys : conditionKeys()) {
+std::vector<std::string> kindKeys(const std::string& kind) {
+  for (auto& keys : conditionKeys()) {
     if (keys.front() == kind) return keys;
   }
   throw std::logic_error("no condition kind \"" + kind + "\"");
 }
 
 // The key that names each kind.
-const std::vector<std::string>& discriminators() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const auto& keys : conditionKeys()) out.push_back(keys.front());
-    return out;
-  }();
-  return names;
+std::vector<std::string> discriminators() {
+  std::vector<std::string> out;
+  for (const auto& keys : conditionKeys()) out.push_back(keys.front());
+  return out;
 }
 
 class Received : public Condition {
@@ -212,6 +207,9 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
   rejectUnknownKeys(value, where, kindKeys(kind),
                     std::string(vowel ? "an" : "a") + " \"" + kind + "\" condition");
 
+  if (const ConditionType* added = conditionTypes().find(kind)) {
+    return added->make(validateParams(added->info, value, where, kind));
+  }
   if (kind == "received") {
     const int channel =
         value.contains("channel") ? readChannel(value["channel"], where / "channel") : -1;
@@ -228,7 +226,8 @@ std::unique_ptr<Condition> parseCondition(const Json& value, const JsonPointer& 
         readNumber(arg, at, 0.0, std::numeric_limits<double>::infinity()));
   }
   if (kind == "sensor") {
-    const std::vector<std::string> statistics(kindKeys(kind).begin() + 1, kindKeys(kind).end());
+    const std::vector<std::string> keys = kindKeys(kind);
+    const std::vector<std::string> statistics(keys.begin() + 1, keys.end());
     const std::string group = nonEmptyString(arg, at, "a sensor group name");
     std::string stat;
     for (const auto& key : statistics) {
@@ -272,6 +271,13 @@ void Actions::run(TickContext& context) const {
   }
   for (Symbol f : set) context.memory().flags.insert(f);
   for (Symbol f : clear) context.memory().flags.erase(f);
+  for (const auto& action : added) action->run(context);
+}
+
+std::size_t Actions::messagesPerRun() const {
+  std::size_t n = send.size();
+  for (const auto& action : added) n += action->messagesPerRun();
+  return n;
 }
 
 Actions parseActions(const Json& object, const JsonPointer& where) {
@@ -287,6 +293,11 @@ Actions parseActions(const Json& object, const JsonPointer& where) {
   }
   if (auto it = object.find("set"); it != object.end()) a.set = readNames(*it, where / "set");
   if (auto it = object.find("clear"); it != object.end()) a.clear = readNames(*it, where / "clear");
+  for (const auto& [name, type] : actionTypes().types()) {
+    if (auto it = object.find(name); it != object.end()) {
+      a.added.push_back(type.make(validateParams(type.info, Json{{name, *it}}, where, name)));
+    }
+  }
   return a;
 }
 

@@ -34,9 +34,7 @@ ParamSpec name(std::string key, std::string doc) {
 
 Json conditionRef() { return {{"$ref", "#/definitions/condition"}}; }
 
-}  // namespace
-
-std::vector<TypeInfo> conditionKinds() {
+std::vector<TypeInfo> builtinConditionKinds() {
   const auto kind = [](std::string name, std::string doc, std::vector<ParamSpec> params) {
     return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = std::move(params)};
   };
@@ -75,7 +73,7 @@ std::vector<TypeInfo> conditionKinds() {
   };
 }
 
-std::vector<TypeInfo> actionKinds() {
+std::vector<TypeInfo> builtinActionKinds() {
   const Json text = {{"type", "string"}, {"minLength", 1}};
   const Json message = {
       {"anyOf",
@@ -99,6 +97,20 @@ std::vector<TypeInfo> actionKinds() {
                param::json("set", Json(), names, "a flag name or an array of them")),
           kind("clear", "clears flags (after set)",
                param::json("clear", Json(), names, "a flag name or an array of them"))};
+}
+
+}  // namespace
+
+std::vector<TypeInfo> conditionKinds() {
+  std::vector<TypeInfo> out = builtinConditionKinds();
+  for (const auto& [name, type] : conditionTypes().types()) out.push_back(type.info);
+  return out;
+}
+
+std::vector<TypeInfo> actionKinds() {
+  std::vector<TypeInfo> out = builtinActionKinds();
+  for (const auto& [name, type] : actionTypes().types()) out.push_back(type.info);
+  return out;
 }
 
 Json conditionSchema() {

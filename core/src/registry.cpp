@@ -75,6 +75,14 @@ void Registry::add(TypeInfo type) {
   types_.emplace(std::move(name), std::move(type));
 }
 
+void Registry::redeclare(std::string_view name, std::vector<ParamSpec> params) {
+  auto it = types_.find(name);
+  if (it == types_.end()) {
+    throw std::logic_error("type \"" + std::string(name) + "\" is not registered");
+  }
+  it->second.params = std::move(params);
+}
+
 const TypeInfo* Registry::find(std::string_view name) const {
   auto it = types_.find(name);
   return it == types_.end() ? nullptr : &it->second;
@@ -97,9 +105,10 @@ Params Registry::validate(const Json& node, const JsonPointer& where,
   const std::string type_name = type_it->get<std::string>();
   const TypeInfo* type = find(type_name);
   if (!type) {
-    throw ConfigError("", (where / std::string(kTypeKey)).to_string(),
-                      "one of the known types: " + joinNames(known),
-                      "the unknown type \"" + type_name + "\"" + didYouMean(type_name, known));
+    throw ConfigError(
+        "", (where / std::string(kTypeKey)).to_string(),
+        "one of the known types: " + joinNames(known),
+        "the unknown type \"" + type_name + "\"" + didYouMeanOrPlugin(type_name, known));
   }
 
   return validateParams(*type, node, where, node_name);

@@ -27,4 +27,8 @@ double distance2(const Proposal& proposal, const Candidate& candidate);
 // Registers subsumption, weighted, winner_take_all, voting and state_machine.
 void registerArbiters(Registry& registry);
 
+// Declares the state machine's parameters again from the current action kinds (actionKinds()),
+// once a plug-in has added some, so that its transitions and rules accept them.
+void redeclareStateMachine(Registry& registry);
+
 }  // namespace vehicles::arbiters

@@ -82,6 +82,9 @@ class Registry {
   void add(TypeInfo type);
 
   const TypeInfo* find(std::string_view name) const;
+  // Replaces the parameters of a registered type (e.g. the state machine's, once a plug-in has
+  // added action kinds); throws std::logic_error for an unknown type.
+  void redeclare(std::string_view name, std::vector<ParamSpec> params);
   // Sorted by name.
   const std::map<std::string, TypeInfo, std::less<>>& types() const { return types_; }
 
