@@ -94,7 +94,7 @@ int validate(const Registry& registry, const std::vector<std::string>& files,
       // (the kind first: written in one chain, "FILE: ok (" reached out before a throw)
       std::vector<ConfigWarning> warnings;
       const std::string kind = experiment::validateAnyFile(
-          file, registry, experiment::builtinMetrics(), robot_model, &warnings);
+          file, registry, experiment::metricTypes(), robot_model, &warnings);
       out << file << ": ok (" << kind << ")\n";
       for (const ConfigWarning& w : warnings) err << w.text() << "\n";
     } catch (const ConfigError& e) {

@@ -66,7 +66,7 @@ RecordedRun recordRun(const Registry& registry, const experiment::Experiment& e,
   RecordedRun run{viewer::Replay(shape, every), Json(), ""};
   viewer::Recorder recorder(run.replay, every);
   const experiment::RunResult result =
-      experiment::executeRun(e, spec, registry, experiment::builtinMetrics(), &recorder);
+      experiment::executeRun(e, spec, registry, experiment::metricTypes(), &recorder);
   run.record = experiment::runsJsonlRow(experiment::runColumns(e), result.values, result.details);
   run.record.pop_back();  // ("\n")
   run.source = {{"experiment", e.file},

@@ -380,7 +380,8 @@ Params MetricRegistry::validate(const Json& node, const JsonPointer& where) cons
   const std::string name = type_it->get<std::string>();
   const MetricType* type = find(name);
   if (!type) {
-    const std::string found = "the unknown metric \"" + name + "\"" + didYouMean(name, known);
+    const std::string found =
+        "the unknown metric \"" + name + "\"" + didYouMeanOrPlugin(name, known);
     throw ConfigError("", (where / "type").to_string(),
                       "one of the known metrics: " + joinNames(known), found);
   }
@@ -467,8 +468,8 @@ void registerArbitrationMetric(MetricRegistry& registry) {
   registry.add(std::move(t));
 }
 
-const MetricRegistry& builtinMetrics() {
-  static const MetricRegistry registry = [] {
+MetricRegistry& metricTypes() {
+  static MetricRegistry registry = [] {
     MetricRegistry r;
     registerMetrics(r);
     return r;

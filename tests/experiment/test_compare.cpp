@@ -252,9 +252,9 @@ TEST_CASE("arbitration trace: weighted fusion reports every contributing weight,
   sim::TraceWriter writer(trace, world, 1);
   world.addObserver(&writer);
   // The arbitration metric counts the same ticks.
-  const MetricType* type = builtinMetrics().find("arbitration");
+  const MetricType* type = metricTypes().find("arbitration");
   const Json node = {{"type", "arbitration"}, {"behaviors", {"avoid", "cruise"}}};
-  auto metric = type->make(builtinMetrics().validate(node, JsonPointer()));
+  auto metric = type->make(metricTypes().validate(node, JsonPointer()));
   metric->begin(world);
   world.addObserver(metric.get());
   for (int k = 0; k < 300; ++k) world.step();

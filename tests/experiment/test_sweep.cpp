@@ -745,7 +745,7 @@ class ShortMetric : public experiment::Metric {
 
 TEST_CASE("sweep: a metric returning fewer values than it declares fails its run, named",
           "[sweep]") {
-  experiment::MetricRegistry metrics = experiment::builtinMetrics();
+  experiment::MetricRegistry metrics = experiment::metricTypes();
   metrics.add({.info = {.name = "short", .doc = "declares two measures, returns one"},
                .measures = {{"first", "a number", {}}, {"second", "another", {}}},
                .make = [](const Params&) { return std::make_unique<ShortMetric>(); }});

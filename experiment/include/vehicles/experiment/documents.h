@@ -16,11 +16,11 @@ bool isExperiment(const Json& document);
 // description. Throws ConfigError.
 // robot_model: a robot model file to check a vehicle against (sim::validateFile).
 std::string validateAnyFile(const std::string& path, const Registry& registry,
-                            const MetricRegistry& metrics = builtinMetrics(),
+                            const MetricRegistry& metrics = metricTypes(),
                             const std::string& robot_model = "",
                             std::vector<ConfigWarning>* warnings = nullptr);
 
 // sim::fullSchema with the experiment definition added.
-Json fullSchema(const Registry& registry, const MetricRegistry& metrics = builtinMetrics());
+Json fullSchema(const Registry& registry, const MetricRegistry& metrics = metricTypes());
 
 }  // namespace vehicles::experiment

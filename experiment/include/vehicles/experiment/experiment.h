@@ -124,10 +124,10 @@ std::vector<std::string> runColumns(const Experiment& experiment);
 // bad factor is reported before any run starts. Throws ConfigError naming the experiment file
 // and the factor or level's pointer.
 Experiment loadExperiment(const std::string& path, const Registry& registry,
-                          const MetricRegistry& metrics = builtinMetrics());
+                          const MetricRegistry& metrics = metricTypes());
 Experiment experimentFromJson(const Json& document, const std::string& file,
                               const Registry& registry,
-                              const MetricRegistry& metrics = builtinMetrics());
+                              const MetricRegistry& metrics = metricTypes());
 
 // Every file reference of a scenario (top-level and per-robot "robot" and "vehicle", and a
 // vehicle's own "robot") replaced by the referenced document. Paths resolve relative to file.
@@ -151,13 +151,13 @@ struct RunResult {
 // Runs one run (single-threaded inside the world) and computes its measures. A watcher, when
 // given, observes every step too (after the metrics; e.g. to record a replay of the run).
 RunResult executeRun(const Experiment& experiment, const RunSpec& run, const Registry& registry,
-                     const MetricRegistry& metrics = builtinMetrics(),
+                     const MetricRegistry& metrics = metricTypes(),
                      sim::Observer* watcher = nullptr);
 
 // 64-bit FNV-1a of a text, as 16 hex digits.
 std::string hashText(const std::string& text);
 
 // The JSON Schema (draft-07) of an experiment document.
-Json experimentSchema(const MetricRegistry& metrics = builtinMetrics());
+Json experimentSchema(const MetricRegistry& metrics = metricTypes());
 
 }  // namespace vehicles::experiment

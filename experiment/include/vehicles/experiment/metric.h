@@ -73,7 +73,8 @@ class MetricRegistry {
 
 // Registers the built-in metrics: "mobbing", "motion" and "arbitration".
 void registerMetrics(MetricRegistry& registry);
-// A registry holding the built-in metrics.
-const MetricRegistry& builtinMetrics();
+// The process's metrics: the built-in ones, and those plug-ins add (vehicles/plugin.h). Add to
+// it only before documents are read and runs start (it is not locked).
+MetricRegistry& metricTypes();
 
 }  // namespace vehicles::experiment
