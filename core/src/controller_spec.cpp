@@ -13,6 +13,7 @@ const ParamSpec& controllerSpec() {
   static const ParamSpec spec = param::object(
       "", "a controller",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::plugins(),
        param::map(
            "behaviors",
            param::json("", nullptr, {{"$ref", "#/definitions/node"}}, "a behaviour or arbiter")
@@ -58,7 +59,7 @@ const ParamSpec& vehicleSpec() {
   static const ParamSpec spec = param::object(
       "", "a vehicle",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
-       param::string("name", nullptr, "the vehicle's name").mayBeAbsent(),
+       param::plugins(), param::string("name", nullptr, "the vehicle's name").mayBeAbsent(),
        param::string("description", nullptr, "what the vehicle does").mayBeAbsent(),
        param::string("robot", nullptr, "robot model file, relative to this one").mayBeAbsent(),
        param::json("controller", nullptr, {{"$ref", "#/definitions/controller"}},

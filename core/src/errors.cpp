@@ -199,6 +199,14 @@ std::string didYouMean(const std::string& word, const std::vector<std::string>& 
   return close.empty() ? std::string() : " (did you mean \"" + close + "\"?)";
 }
 
+std::string didYouMeanOrPlugin(const std::string& word,
+                               const std::vector<std::string>& candidates) {
+  const std::string close = didYouMean(word, candidates);
+  return close.empty() ? " (if a plug-in defines it, load its library with --plugin PATH or the "
+                         "document's \"plugins\" list)"
+                       : close;
+}
+
 std::string joinNames(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& name : names) {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "vehicles/core/controller.h"
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/files.h"
 
@@ -103,7 +104,9 @@ void checkReferencedFile(const std::string& path, const std::string& referrer,
   }
 }
 
-Json loadJsonFile(const std::string& path) {
+namespace {
+
+Json parseJsonFile(const std::string& path) {
   const std::string text = readRegularFile(path, kMaxDocumentBytes, "a JSON file");
   try {
     return Json::parse(text, DuplicateKeyCheck(path));
@@ -131,6 +134,17 @@ Json loadJsonFile(const std::string& path) {
       what = what.substr(bracket + 2);
     throw ConfigError(path, "", "valid JSON with numbers a double can hold", what);
   }
+}
+
+}  // namespace
+
+// A document's plug-ins load before it is read, so that its types are known when it is checked.
+Json loadJsonFile(const std::string& path) {
+  Json document = parseJsonFile(path);
+  if (document.is_object()) {
+    if (auto it = document.find(kPluginsKey); it != document.end()) loadDocumentPlugins(*it, path);
+  }
+  return document;
 }
 
 }  // namespace vehicles

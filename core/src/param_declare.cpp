@@ -92,6 +92,15 @@ ParamSpec map(std::string name, ParamSpec value, std::string doc) {
           .doc = std::move(doc),
           .items = {std::move(value)}};
 }
+ParamSpec plugins() {
+  return array("plugins",
+               string("", nullptr, "")
+                   .called("a plug-in library path")
+                   .alsoInSchema({{"minLength", 1}}),
+               "plug-in libraries (.so) this document's types come from, relative to its folder; "
+               "loaded before it is read (docs/extending.md)")
+      .mayBeAbsent();
+}
 ParamSpec anyOf(std::string name, std::vector<ParamSpec> alternatives, std::string doc) {
   return {.name = std::move(name),
           .type = ParamType::AnyOf,

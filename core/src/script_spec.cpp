@@ -74,6 +74,7 @@ ParamSpec perceptScriptSpec(const std::vector<std::string>& groups) {
   return param::object(
       "", "a percept script",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::plugins(),
        param::string("description", nullptr, "what the script tries").mayBeAbsent(),
        param::number("dt_s", 0.032, 1e-6, 1e6, "the time between ticks, s"),
        param::integer("robot_id", def.robot_id, 0, 1e9, "the robot's id"),

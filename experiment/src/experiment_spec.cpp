@@ -41,6 +41,7 @@ ParamSpec experimentSpec(const MetricRegistry& metrics) {
   return param::object(
       "", "an experiment",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::plugins(),
        param::string("description", nullptr, "what the experiment is").mayBeAbsent(),
        param::string("scenario", nullptr, "the base scenario file, relative to this one"),
        param::number("duration_s", 0, 0, sim::kMaxDuration_s,

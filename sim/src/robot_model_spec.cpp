@@ -72,6 +72,7 @@ const ParamSpec& robotModelSpec() {
   static const ParamSpec spec = param::object(
       "", "a robot model",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::plugins(),
        param::string("base", nullptr,
                      "a robot model file (relative to this one) whose keys this one's replace, "
                      "sensor groups by name")

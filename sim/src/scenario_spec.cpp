@@ -136,6 +136,7 @@ const ParamSpec& scenarioSpec() {
   static const ParamSpec spec = param::object(
       "", "a scenario",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
+       param::plugins(),
        param::string("description", nullptr, "what the scenario is").mayBeAbsent(),
        param::object("arena", "an arena",
                      {param::number("width_m", 1.0, 1e-3, 1e6, "along x, m"),

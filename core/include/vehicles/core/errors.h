@@ -92,6 +92,10 @@ std::string closestMatch(const std::string& word, const std::vector<std::string>
 // the suggestion every message appends to what it found.
 std::string didYouMean(const std::string& word, const std::vector<std::string>& candidates);
 
+// didYouMean, or when nothing is close, a hint that a plug-in may define the name (for unknown
+// type names, which plug-ins add).
+std::string didYouMeanOrPlugin(const std::string& word, const std::vector<std::string>& candidates);
+
 // "a, b, c" for a list of names.
 std::string joinNames(const std::vector<std::string>& names);
 

@@ -128,6 +128,8 @@ ParamSpec anyOf(std::string name, std::vector<ParamSpec> alternatives, std::stri
 // objects: each an Object whose name is its tag value.
 ParamSpec variant(std::string name, std::string tag, std::vector<ParamSpec> objects,
                   std::string doc);
+// A document's "plugins": the plug-in libraries its types come from (document_plugins.h).
+ParamSpec plugins();
 }  // namespace param
 
 // Checks value against spec (JSON type, range, choices, keys, required fields, items, nested
