@@ -63,13 +63,16 @@ function(vehicles_module name)
   add_library(vehicles::${name} ALIAS vehicles_${name})
   set_target_properties(vehicles_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME vehicles_${name})
   target_include_directories(vehicles_${name} PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vehicles_${name} PUBLIC ${ARGN}
                         PRIVATE $<BUILD_INTERFACE:vehicles_warnings> $<BUILD_INTERFACE:vehicles_fuzz_coverage>)
-  install(TARGETS vehicles_${name} EXPORT vehiclesTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS vehicles_${name} EXPORT vehiclesTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
   set_property(GLOBAL APPEND PROPERTY VEHICLES_MODULES vehicles_${name})
-  set_property(GLOBAL APPEND PROPERTY VEHICLES_MODULE_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  set_property(GLOBAL APPEND PROPERTY VEHICLES_MODULE_INCLUDE_DIRS
+               ${CMAKE_CURRENT_SOURCE_DIR}/include)
 endfunction()
 
 # vehicles/version.h, generated into the build tree and installed with the headers.
@@ -85,6 +88,7 @@ add_subdirectory(builtins)
 add_subdirectory(sim)
 add_subdirectory(experiment)
 add_subdirectory(viewer)
+add_subdirectory(plugins)
 add_subdirectory(cli)
 
 # The package's two targets, after every module (including plugins/, when it exists):
@@ -147,7 +151,8 @@ include(CMakePackageConfigHelpers)
 set(VEHICLES_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/vehicles)
 install(EXPORT vehiclesTargets NAMESPACE vehicles:: DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
 configure_package_config_file(cmake/vehiclesConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake INSTALL_DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
+  ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake
+  INSTALL_DESTINATION ${VEHICLES_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vehiclesConfig.cmake

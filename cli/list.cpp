@@ -13,6 +13,7 @@
 #include "vehicles/core/condition.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/experiment/metric.h"
+#include "vehicles/plugins/loader.h"
 #include "vehicles/sim/sensor_type.h"
 
 namespace vehicles::cli {
@@ -82,6 +83,17 @@ std::string exampleNode(const TypeInfo& type, const std::string& kind) {
   return node.dump();
 }
 
+// The plug-in a kind of group kind comes from, or null for a built-in.
+const plugins::LoadedPlugin* origin(const std::string& kind, const std::string& name) {
+  return plugins::pluginOf(kind == "behavior" ? "behaviour" : kind, name);
+}
+
+// " [plug-in NAME VERSION]" for a kind a plug-in added, "" for a built-in.
+std::string originText(const std::string& kind, const std::string& name) {
+  const plugins::LoadedPlugin* p = origin(kind, name);
+  return p ? fmt::format(" [plug-in {} {}]", p->name, p->version) : "";
+}
+
 struct Group {
   const char* kind;    // JSON / Markdown kind
   const char* title;   // text heading
@@ -146,13 +158,13 @@ struct Catalogue {
     for (const auto& [name, type] : registry.types()) {
       groups[type.kind == NodeKind::Behavior ? 0 : 1].types.push_back(&type);
     }
-    for (const auto& [name, metric] : experiment::builtinMetrics().types()) {
+    for (const auto& [name, metric] : experiment::metricTypes().types()) {
       groups[2].types.push_back(&metric.info);
       std::vector<experiment::MeasureSpec> specs = metric.measures;
       if (metric.measures_for) {
         // Measures that depend on parameters: shown for a behaviour named <b>.
         const Json node = {{"type", name}, {"behaviors", {"<b>"}}};
-        specs = metric.measuresFor(experiment::builtinMetrics().validate(node, JsonPointer()));
+        specs = metric.measuresFor(experiment::metricTypes().validate(node, JsonPointer()));
       }
       measures[name] = specs;
     }
@@ -180,7 +192,8 @@ void printMarkdown(const Catalogue& c, std::ostream& out) {
                                                : " = " + p.default_value.dump() + "`");
       }
       const std::string kind = std::string(g.kind) == "behavior" ? "behaviour" : g.kind;
-      out << fmt::format("| `{}` | {} | {} | {} |\n", type->name, kind, type->doc, params);
+      out << fmt::format("| `{}` | {}{} | {} | {} |\n", type->name, kind,
+                         originText(g.kind, type->name), type->doc, params);
     }
   }
 }
@@ -203,6 +216,9 @@ void printJson(const Catalogue& c, std::ostream& out) {
       }
       Json entry = {{"type", type->name}, {"kind", g.kind}, {"doc", type->doc}, {"params", params}};
       if (std::string(g.kind) == "metric") entry["measures"] = c.measureNames(type->name);
+      if (const plugins::LoadedPlugin* p = origin(g.kind, type->name)) {
+        entry["plugin"] = {{"name", p->name}, {"version", p->version}, {"path", p->path}};
+      }
       all.push_back(entry);
     }
   }
@@ -216,7 +232,7 @@ void printText(const Catalogue& c, bool one, std::ostream& out) {
     out << (first ? "" : "\n") << g.title << "\n";
     first = false;
     for (const TypeInfo* type : g.types) {
-      out << fmt::format("\n  {}: {}\n", type->name, type->doc);
+      out << fmt::format("\n  {}: {}{}\n", type->name, type->doc, originText(g.kind, type->name));
       for (const auto& p : type->params) {
         const std::string def =
             p.required() ? "required"
@@ -249,7 +265,7 @@ std::string cell(const std::string& text) {
 
 void printKindReference(const Catalogue& c, const Group& g, const TypeInfo& type,
                         std::ostream& out) {
-  out << fmt::format("\n### `{}`\n\n{}\n", type.name, type.doc);
+  out << fmt::format("\n### `{}`\n\n{}{}\n", type.name, type.doc, originText(g.kind, type.name));
   if (!type.params.empty()) {
     out << "\n| parameter | type | default | range | typical | what it is |\n"
            "|---|---|---|---|---|---|\n";

@@ -7,13 +7,26 @@
 
 #include "app.h"
 #include "vehicles/builtins.h"
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/memory_reserve.h"
+#include "vehicles/plugins/loader.h"
 
 int main(int argc, char** argv) {
   vehicles::installMemoryReserve(16u << 20);  // see memory_reserve.h
-  const vehicles::Registry registry = vehicles::builtinRegistry();
+  vehicles::Registry registry = vehicles::builtinRegistry();
   std::string command_line;
   for (int i = 0; i < argc; ++i) command_line.append(i ? " " : "").append(argv[i]);
+  // Plug-ins: --plugin PATH (repeatable, before or after the subcommand) is taken out and loaded
+  // before the command line is parsed; documents' "plugins" lists load as they are read.
+  vehicles::plugins::installDocumentLoader(registry);
+  try {
+    for (const std::string& path : vehicles::plugins::takePluginOptions(argc, argv)) {
+      vehicles::plugins::loadPlugin(path, registry);
+    }
+  } catch (const vehicles::PluginRefusal& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
   // Progress lines go to stderr, and only to a terminal.
   vehicles::cli::CommandLine command(registry, command_line, ::isatty(STDERR_FILENO));
   try {

@@ -6,6 +6,10 @@
 #include <stdexcept>
 #include <unordered_map>
 
+// In the object file of the process's symbol table, so that the plug-in loader can tell a
+// plug-in that carries its own copy of the framework (vehicles/plugin.h).
+extern "C" __attribute__((visibility("default"))) const char vehicles_symbol_table_marker = 0;
+
 namespace vehicles {
 
 namespace {
