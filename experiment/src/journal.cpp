@@ -6,8 +6,10 @@
 #include <cerrno>
 #include <chrono>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/files.h"
 #include "vehicles/experiment/files.h"
 
@@ -16,6 +18,32 @@ namespace vehicles::experiment::journal {
 namespace fs = std::filesystem;
 
 namespace {
+
+// "probe 0.3.0 (sha256 1a2b3c4d..., /path/libprobe.so)"
+std::string pluginText(const Json& p) {
+  return p.value("name", "?") + " " + p.value("version", "?") + " (sha256 " +
+         p.value("sha256", "?").substr(0, 12) + "..., " + p.value("path", "?") + ")";
+}
+
+// The plug-ins recorded in a journal must be those loaded now, byte for byte (their files'
+// hashes; a path may differ, as on another machine of a cluster): runs of another plug-in's
+// code cannot be mixed with this one's.
+void checkPlugins(const Json& recorded, const std::string& path) {
+  const Json now = loadedPluginRecords();
+  const auto key = [](const Json& p) { return p.value("name", "") + " " + p.value("sha256", ""); };
+  std::set<std::string> a, b;
+  for (const Json& p : recorded) a.insert(key(p));
+  for (const Json& p : now) b.insert(key(p));
+  if (a == b) return;
+  std::string was, is;
+  for (const Json& p : recorded) was.append(was.empty() ? "" : ", ").append(pluginText(p));
+  for (const Json& p : now) is.append(is.empty() ? "" : ", ").append(pluginText(p));
+  throw std::runtime_error(path +
+                           " was written with other plug-ins: " + (was.empty() ? "none" : was) +
+                           "; this vehicles has loaded " + (is.empty() ? "none" : is) +
+                           ". Runs of changed plug-in code cannot be mixed: load the same "
+                           "plug-in files, or use another --out folder");
+}
 
 // 3: a run's events are in events.jsonl, its line holds their size and hash (format 2 held
 // the events themselves; format 1 had no "check").
@@ -143,6 +171,7 @@ Json header(const Experiment& e, std::size_t shard_index, std::size_t shard_coun
           {"config_hash", e.config_hash},
           {"runs", e.runCount()},
           {"shard", {shard_index, shard_count}},
+          {"plugins", loadedPluginRecords()},
           {"columns", runColumns(e)}};
 }
 
@@ -196,6 +225,7 @@ Journal::Journal(const std::string& folder, const Experiment& e)
                                  "): its runs cannot be mixed with this experiment's; use "
                                  "another --out folder or remove that one");
       }
+      checkPlugins(header_.value("plugins", Json::array()), path_);
       return;
     }
     unseal(value, where);

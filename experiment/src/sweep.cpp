@@ -15,6 +15,7 @@
 
 #include "journal.h"
 #include "sweep_outputs.h"
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/files.h"
 #include "vehicles/experiment/files.h"
 #include "vehicles/experiment/progress.h"
@@ -207,6 +208,7 @@ SweepOutcome runSweep(const Experiment& e, const Registry& registry, const Sweep
       {"experiment", fs::absolute(e.file).lexically_normal().string()},
       {"config_hash", e.config_hash},
       {"version", VEHICLES_VERSION_STRING},
+      {"plugins", loadedPluginRecords()},
       {"command", o.command_line},
       {"started", started},
       {"finished", utcNow()},
@@ -327,6 +329,7 @@ SweepOutcome mergeShards(const Experiment& e, const std::vector<std::string>& sh
   const Json manifest = {{"experiment", fs::absolute(e.file).lexically_normal().string()},
                          {"config_hash", e.config_hash},
                          {"version", VEHICLES_VERSION_STRING},
+                         {"plugins", loadedPluginRecords()},
                          {"command", command_line},
                          {"started", started},
                          {"finished", utcNow()},
