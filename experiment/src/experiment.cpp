@@ -13,6 +13,7 @@
 #include "vehicles/core/files.h"
 #include "vehicles/core/random.h"
 #include "vehicles/sim/observers.h"
+#include "vehicles/sim/robot_model.h"
 #include "vehicles/sim/scenario.h"
 
 namespace vehicles::experiment {
@@ -33,8 +34,12 @@ std::string expandVehicle(Json& vehicle, const std::string& base_file) {
   return model;
 }
 
+// (a model file's "base" is relative to that file, so it is merged in before the model is
+// written inline)
 void expandModel(Json& robot, const std::string& base_file) {
-  if (robot.is_string()) robot = loadJsonFile(resolvePath(base_file, robot.get<std::string>()));
+  if (!robot.is_string()) return;
+  const std::string file = resolvePath(base_file, robot.get<std::string>());
+  robot = sim::robotModelWithBase(loadJsonFile(file), file);
 }
 
 }  // namespace

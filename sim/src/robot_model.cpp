@@ -167,6 +167,15 @@ Json withBase(const Json& document, const std::string& file, int depth,
 
 }  // namespace
 
+Json robotModelWithBase(const Json& document, const std::string& file) {
+  std::map<std::string, std::string> origin;
+  try {
+    return withBase(document, file, 0, origin);
+  } catch (const ConfigError& e) {
+    throw e.file().empty() ? e.inFile(file) : e;
+  }
+}
+
 RobotModel robotModelFromJson(const Json& given, const std::string& file) {
   std::map<std::string, std::string> origin;
   Json document;

@@ -155,6 +155,9 @@ struct RobotModel {
 
 // Parses a robot model document; throws ConfigError naming file and pointer.
 RobotModel robotModelFromJson(const Json& document, const std::string& file);
+// A model document with its "base" chain (paths relative to file) merged in, as
+// robotModelFromJson reads it: for writing a model inline in another document.
+Json robotModelWithBase(const Json& document, const std::string& file);
 
 // JSON Schema (draft-07) of a robot model document, with a group object per registered sensor
 // type.
