@@ -42,6 +42,7 @@ add_executable(dump_malformed core/dump_malformed.cpp)
 target_link_libraries(dump_malformed PRIVATE nlohmann_json::nlohmann_json vehicles_warnings)
 
 add_subdirectory(cli)
+add_subdirectory(plugins)
 add_subdirectory(mistakes)
 add_subdirectory(fuzz)
 # The replay page in a real browser: once, in the release build (the page does not depend on the

@@ -1,0 +1,29 @@
+# The test plug-in (probe_plugin.cpp), its refused variants, and the checks of loading them
+# through the `vehicles` command (check_plugins.py).
+set(variants
+    probe ""
+    probe_v2 "PROBE_VERSION=\"0.4.0\""
+    probe_abi99 "PROBE_ABI=99"
+    probe_other_build "PROBE_BUILD_ID=\"vehicles 0.0.1, gcc 4.8\""
+    probe_not_a_plugin "PROBE_NOT_A_PLUGIN"
+    probe_taken "PROBE_TAKEN_NAME"
+    probe_throws "PROBE_THROWS")
+set(targets)
+while(variants)
+  list(POP_FRONT variants name definition)
+  vehicles_add_plugin(${name} probe_plugin.cpp)
+  # (the same warnings and sanitizer flags as the framework: a sanitizer build's plug-ins are
+  # sanitizer-built too)
+  target_link_libraries(${name} PRIVATE vehicles_warnings)
+  if(definition)
+    target_compile_definitions(${name} PRIVATE ${definition})
+  endif()
+  list(APPEND targets ${name})
+endwhile()
+add_custom_target(test_plugins ALL DEPENDS ${targets})
+
+add_test(NAME "plugins: load and refuse"
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_plugins.py
+                 --vehicles $<TARGET_FILE:vehicles_cli> --plugins $<TARGET_FILE_DIR:probe>
+                 --source ${PROJECT_SOURCE_DIR})
+set_tests_properties("plugins: load and refuse" PROPERTIES LABELS plugins TIMEOUT 300)
