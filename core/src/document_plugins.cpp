@@ -41,13 +41,11 @@ void setPluginLoader(PluginLoader loader) {
   installedLoader() = std::move(loader);
 }
 
-void loadDocumentPlugins(const nlohmann::json& plugins, const std::string& document) {
-  const std::string at = std::string("/") + kPluginsKey;
+namespace {
+
+void loadList(const nlohmann::json& plugins, const std::string& document, const std::string& at) {
   const std::string what = "an array of plug-in library paths (relative to this file's folder)";
   if (!plugins.is_array()) throw ConfigError(document, at, what, describe(plugins));
-  // Documents are read by one thread at a time while plug-ins load (a loaded library is not
-  // loaded again, so later readings of the same document change nothing).
-  const std::lock_guard lock(loaderMutex());
   for (std::size_t i = 0; i < plugins.size(); ++i) {
     const std::string here = at + "/" + std::to_string(i);
     if (!plugins[i].is_string() || plugins[i].get<std::string>().empty()) {
@@ -67,6 +65,31 @@ void loadDocumentPlugins(const nlohmann::json& plugins, const std::string& docum
                         "the plug-in " + library + ", which " + e.reason() + "; fix: " + e.fix());
     }
   }
+}
+
+// Every object's "plugins", depth first, in document order.
+void walk(const nlohmann::json& value, const std::string& document,
+          const nlohmann::json::json_pointer& where) {
+  if (value.is_object()) {
+    for (const auto& item : value.items()) {
+      if (item.key() == kPluginsKey) {
+        loadList(item.value(), document, (where / item.key()).to_string());
+      } else {
+        walk(item.value(), document, where / item.key());
+      }
+    }
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) walk(value[i], document, where / i);
+  }
+}
+
+}  // namespace
+
+void loadDocumentPlugins(const nlohmann::json& document_value, const std::string& document) {
+  // Documents are read by one thread at a time while plug-ins load (a loaded library is not
+  // loaded again, so later readings of the same document change nothing).
+  const std::lock_guard lock(loaderMutex());
+  walk(document_value, document, nlohmann::json::json_pointer());
 }
 
 }  // namespace vehicles

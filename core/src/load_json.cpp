@@ -141,9 +141,7 @@ Json parseJsonFile(const std::string& path) {
 // A document's plug-ins load before it is read, so that its types are known when it is checked.
 Json loadJsonFile(const std::string& path) {
   Json document = parseJsonFile(path);
-  if (document.is_object()) {
-    if (auto it = document.find(kPluginsKey); it != document.end()) loadDocumentPlugins(*it, path);
-  }
+  loadDocumentPlugins(document, path);
   return document;
 }
 

@@ -169,6 +169,26 @@ def check_document_key(tmp):
     p = run(["--plugin", lib("probe"), "validate", doc])
     check(p.returncode == 0, "the same library by --plugin and by the document", p.stderr)
 
+    # In an inline vehicle of a scenario: relative to the scenario's file.
+    with open(configs("probe_world.json")) as f:
+        world = json.load(f)
+    world["vehicle"] = dict(vehicle)
+    world["robot"] = os.path.join(SOURCE, "configs", "robots", "epuck.json")
+    world["vehicle"]["controller"]["arbiter"]["transitions"][1]["when"] = {"flag": "probe:seen"}
+    scenario = os.path.join(folder, "world.json")
+    with open(scenario, "w") as f:
+        json.dump(world, f)
+    p = run(["validate", scenario], cwd="/")
+    check(p.returncode == 0 and ": ok" in p.stdout, "an inline vehicle's plugins list",
+          p.stdout + p.stderr)
+    world["vehicle"]["plugins"] = ["libnone.so"]
+    with open(scenario, "w") as f:
+        json.dump(world, f)
+    p = run(["validate", scenario])
+    check(p.returncode == 1 and "at /vehicle/plugins/0:" in p.stderr and
+          os.path.join(folder, "libnone.so") in p.stderr, "an inline vehicle's bad plugins",
+          p.stderr)
+
     cases = [
         (["nowhere/libnone.so"], "/plugins/0", "does not exist"),
         ("libprobe.so", "/plugins", "an array of plug-in library paths"),

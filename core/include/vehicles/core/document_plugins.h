@@ -30,10 +30,12 @@ using PluginLoader = std::function<void(const std::string& library)>;
 // Installs the loader documents' "plugins" lists go through (an empty one: none).
 void setPluginLoader(PluginLoader loader);
 
-// Loads a document's "plugins" value (an array of paths, relative to document's folder) through
-// the installed loader. Throws ConfigError at /plugins/i in document for a value that is not
-// such a list, a refused library, or when no loader is installed.
-void loadDocumentPlugins(const nlohmann::json& plugins, const std::string& document);
+// Loads the "plugins" lists of a document read from the file `document`: at its top level and in
+// any object inside it (an inline vehicle, robot model or scenario), each an array of paths
+// relative to the file's folder, through the installed loader. Throws ConfigError at
+// .../plugins/i in document for a value that is not such a list, a refused library, or when no
+// loader is installed.
+void loadDocumentPlugins(const nlohmann::json& document_value, const std::string& document);
 
 // The records of the plug-ins loaded in this process, in load order ({"name", "version", "path",
 // "sha256"} each): what a sweep's manifest and journal say produced its results. The loader
