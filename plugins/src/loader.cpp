@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 
+#include "elf_needed.h"
 #include "vehicles/arbiters/arbiters.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/document_plugins.h"
@@ -19,6 +20,18 @@ namespace vehicles::plugins {
 namespace {
 
 namespace fs = std::filesystem;
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
 
 std::vector<LoadedPlugin>& loaded() {
   static std::vector<LoadedPlugin> plugins;
@@ -72,6 +85,17 @@ const LoadedPlugin& loadPlugin(const std::string& given, Registry& registry) {
   const std::string path = fs::weakly_canonical(fs::absolute(given)).string();
   for (const LoadedPlugin& p : loaded()) {
     if (p.path == path) return p;
+  }
+  // A sanitizer's runtime started by dlopen ends the process ("runtime does not come first"):
+  // said here instead, unless this vehicles runs the sanitizers itself.
+  if (!kSanitized) {
+    for (const std::string& lib : neededLibraries(path)) {
+      if (lib.starts_with("libasan") || lib.starts_with("libubsan") ||
+          lib.starts_with("libclang_rt.asan") || lib.starts_with("libclang_rt.ubsan")) {
+        throw refuse("was built with sanitizers (it needs " + lib + "), and this vehicles without",
+                     "load it with the sanitizer build of vehicles, or rebuild it without them");
+      }
+    }
   }
   // RTLD_NOW: an undefined symbol (another framework version, or a `vehicles` without the
   // framework's symbols exported) fails here rather than in the middle of a run. RTLD_LOCAL:

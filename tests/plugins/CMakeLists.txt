@@ -7,7 +7,8 @@ set(variants
     probe_other_build "PROBE_BUILD_ID=\"vehicles 0.0.1, gcc 4.8\""
     probe_not_a_plugin "PROBE_NOT_A_PLUGIN"
     probe_taken "PROBE_TAKEN_NAME"
-    probe_throws "PROBE_THROWS")
+    probe_throws "PROBE_THROWS"
+    probe_empty "PROBE_EMPTY")
 set(targets)
 while(variants)
   list(POP_FRONT variants name definition)
@@ -20,6 +21,13 @@ while(variants)
   endif()
   list(APPEND targets ${name})
 endwhile()
+# A sanitizer-built plug-in, for the plain build to refuse (the sanitizer build loads its own).
+if(NOT VEHICLES_SANITIZE)
+  vehicles_add_plugin(probe_sanitized probe_plugin.cpp)
+  target_compile_options(probe_sanitized PRIVATE -fsanitize=address,undefined)
+  target_link_options(probe_sanitized PRIVATE -fsanitize=address,undefined)
+  list(APPEND targets probe_sanitized)
+endif()
 add_custom_target(test_plugins ALL DEPENDS ${targets})
 
 add_test(NAME "plugins: load and refuse"

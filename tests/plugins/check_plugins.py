@@ -221,7 +221,12 @@ def check_refusals(tmp):
          'plug-in): behaviour "fear"', "rename its types"),
         (lib("probe_throws"), "failed while registering its types: the probe refuses",
          "fix the plug-in's registration"),
+        (lib("probe_empty"), "registers no type", "add its types"),
     ]
+    # (built in the plain build only: the sanitizer build loads sanitizer-built plug-ins)
+    if os.path.exists(lib("probe_sanitized")):
+        cases.append((lib("probe_sanitized"), "was built with sanitizers (it needs libasan",
+                      "load it with the sanitizer build of vehicles"))
     for path, reason, fix in cases:
         p = run(["--plugin", path, "list"])
         check(p.returncode == 1 and f"error: plug-in {path}: {reason}" in p.stderr and

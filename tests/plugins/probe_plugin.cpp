@@ -5,6 +5,7 @@
 //   PROBE_NOT_A_PLUGIN   exports no description at all
 //   PROBE_TAKEN_NAME     also registers a behaviour named "fear" (a built-in's name)
 //   PROBE_THROWS         throws from its registration
+//   PROBE_EMPTY          registers nothing
 //   PROBE_VERSION="..."  its own version (default "0.3.0")
 #include <stdexcept>
 
@@ -83,6 +84,9 @@ class Ticks : public experiment::Metric {
 void registerProbe(PluginHost& host) {
 #ifdef PROBE_THROWS
   throw std::runtime_error("the probe refuses to register");
+#endif
+#ifdef PROBE_EMPTY
+  return;
 #endif
   host.types.add({.name = "probe_spin",
                   .kind = NodeKind::Behavior,
