@@ -66,6 +66,7 @@ struct CommandLine::Values {
   MergeCommand merge_command;
   AnalyzeOptions analyze_options;
   PlotOptions plot_options;
+  std::vector<std::string> plugins;  // (main loads them before the parse: for --help only)
 };
 
 namespace {
@@ -138,6 +139,11 @@ CommandLine::CommandLine(const Registry& registry, std::string command_line, boo
       "print the folder of the shipped data (configs/, schema/, examples/) and exit: "
       "PREFIX/share/vehicles for the command installed in PREFIX/bin, else the source tree it "
       "was built from");
+  // (main() takes --plugin out of the command line and loads the libraries before the parse;
+  // declared here for --help)
+  app.add_option("--plugin", v->plugins,
+                 "load a plug-in library (.so) first: repeatable, before or after the command "
+                 "(docs/plugins.md)");
 
   auto* validate = app.add_subcommand(
       "validate", "check files of any kind (vehicles, robot models, scenarios, experiments, ...)");
