@@ -930,7 +930,8 @@ def check_readme_claims(opts):
                "sweep small.json without --out did not write results/small: %s" % os.listdir(d))
     # Every `vehicles SUB ... --option` in the README's code blocks: SUB exists, and --help
     # lists each option.
-    top = run([opts.vehicles, "--help"]).stdout.split("Subcommands:")[-1]
+    top_help = run([opts.vehicles, "--help"]).stdout
+    top = top_help.split("Subcommands:")[-1]
     subcommands = set(re.findall(r"^  (\w+)\s", top, flags=re.M))
     helps = {}
     blocks = re.findall(r"^```([a-z]*)\n(.*?)^```", readme, flags=re.S | re.M)
@@ -940,6 +941,14 @@ def check_readme_claims(opts):
             for command in line.split("&&"):
                 words = command.split()
                 if len(words) < 2 or words[0] != "vehicles":
+                    continue
+                # Options before the command (--plugin PATH) are the top level's.
+                while len(words) > 1 and words[1].startswith("--"):
+                    option = words[1].split("=")[0]
+                    expect(option in top_help.split("Subcommands:")[0],
+                           "README: vehicles has no option %s" % option)
+                    del words[1:2 if "=" in words[1] or option != "--plugin" else 3]
+                if len(words) < 2:
                     continue
                 sub = words[1]
                 expect(sub in subcommands, "README: vehicles %s: no such command" % sub)
