@@ -12,7 +12,9 @@ namespace vehicles::sim::detail {
 // The whole scenario document.
 const ParamSpec& scenarioSpec();
 // The whole robot model document (with its base merged in).
-const ParamSpec& robotModelSpec();
+// (built on each call: its sensor groups are the sensor kinds registered by then, which a
+// document's plug-ins may have added)
+ParamSpec robotModelSpec();
 // A lamp a robot carries (in a robot model, or on one robot of a scenario).
 ParamSpec lampSpec(std::string name);
 // A light's [a0, a1, a2].

@@ -68,8 +68,8 @@ ParamSpec radioSpec() {
 
 }  // namespace
 
-const ParamSpec& robotModelSpec() {
-  static const ParamSpec spec = param::object(
+ParamSpec robotModelSpec() {
+  return param::object(
       "", "a robot model",
       {param::string("$schema", nullptr, "the schema this file follows").mayBeAbsent(),
        param::plugins(),
@@ -93,7 +93,6 @@ const ParamSpec& robotModelSpec() {
            .called("an object of sensor groups by name"),
        radioSpec(), lampSpec("lamp")},
       "a robot model: geometry, wheels, sensor groups, radio, lamp");
-  return spec;
 }
 
 }  // namespace vehicles::sim::detail

@@ -169,6 +169,18 @@ def check_document_key(tmp):
     p = run(["--plugin", lib("probe"), "validate", doc])
     check(p.returncode == 0, "the same library by --plugin and by the document", p.stderr)
 
+    # A sensor kind from a document's plug-in, after a robot model was read without it.
+    with open(configs("probe_robot.json")) as f:
+        robot = json.load(f)
+    robot["base"] = os.path.join(SOURCE, "configs", "robots", "epuck.json")
+    robot["plugins"] = [rel]
+    robot_doc = os.path.join(folder, "robot.json")
+    with open(robot_doc, "w") as f:
+        json.dump(robot, f)
+    p = run(["validate", robot["base"], robot_doc])
+    check(p.returncode == 0 and p.stdout.count(": ok") == 2 and "probe[1]" in p.stdout,
+          "a sensor kind loaded by a later document", p.stdout + p.stderr)
+
     # In an inline vehicle of a scenario: relative to the scenario's file.
     with open(configs("probe_world.json")) as f:
         world = json.load(f)
