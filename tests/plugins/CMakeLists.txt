@@ -1,5 +1,9 @@
-# The test plug-in (probe_plugin.cpp), its refused variants, and the checks of loading them
-# through the `vehicles` command (check_plugins.py).
+# The test plug-in (its types in probe_types.cpp, compiled once; its entry point in
+# probe_entry.cpp), its refused variants, and the checks of loading them through the `vehicles`
+# command (check_plugins.py).
+add_library(probe_types OBJECT probe_types.cpp)
+target_link_libraries(probe_types PRIVATE vehicles::plugin_api vehicles_warnings)
+set_target_properties(probe_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set(variants
     probe ""
     probe_v2 "PROBE_VERSION=\"0.4.0\""
@@ -12,7 +16,7 @@ set(variants
 set(targets)
 while(variants)
   list(POP_FRONT variants name definition)
-  vehicles_add_plugin(${name} probe_plugin.cpp)
+  vehicles_add_plugin(${name} probe_entry.cpp $<TARGET_OBJECTS:probe_types>)
   # (the same warnings and sanitizer flags as the framework: a sanitizer build's plug-ins are
   # sanitizer-built too)
   target_link_libraries(${name} PRIVATE vehicles_warnings)
@@ -23,7 +27,7 @@ while(variants)
 endwhile()
 # A sanitizer-built plug-in, for the plain build to refuse (the sanitizer build loads its own).
 if(NOT VEHICLES_SANITIZE)
-  vehicles_add_plugin(probe_sanitized probe_plugin.cpp)
+  vehicles_add_plugin(probe_sanitized probe_entry.cpp probe_types.cpp)
   target_compile_options(probe_sanitized PRIVATE -fsanitize=address,undefined)
   target_link_options(probe_sanitized PRIVATE -fsanitize=address,undefined)
   list(APPEND targets probe_sanitized)

@@ -1,12 +1,7 @@
-// A test plug-in that registers one type of every kind a plug-in can add, for the plug-in
-// checks (check_plugins.py). Compile definitions make the refused variants:
-//   PROBE_ABI=n          exports a description of plug-in ABI n
-//   PROBE_BUILD_ID="..." exports another build's id
-//   PROBE_NOT_A_PLUGIN   exports no description at all
-//   PROBE_TAKEN_NAME     also registers a behaviour named "fear" (a built-in's name)
-//   PROBE_THROWS         throws from its registration
-//   PROBE_EMPTY          registers nothing
-//   PROBE_VERSION="..."  its own version (default "0.3.0")
+// The test plug-in's types, one of every kind a plug-in can add (probe_entry.cpp exports them,
+// in the variants the plug-in checks need).
+#include "probe_types.h"
+
 #include <stdexcept>
 
 #include "vehicles/core/condition.h"
@@ -81,13 +76,10 @@ class Ticks : public experiment::Metric {
   long long steps_ = 0;
 };
 
-void registerProbe(PluginHost& host) {
-#ifdef PROBE_THROWS
-  throw std::runtime_error("the probe refuses to register");
-#endif
-#ifdef PROBE_EMPTY
-  return;
-#endif
+}  // namespace
+
+void registerProbeTypes(vehicles::PluginHost& host) {
+  using namespace vehicles;
   host.types.add({.name = "probe_spin",
                   .kind = NodeKind::Behavior,
                   .doc = "drives a circle (test plug-in)",
@@ -135,37 +127,4 @@ void registerProbe(PluginHost& host) {
   ticks.measures = {{"probe_steps", "steps in the run"}};
   ticks.make = [](const Params&) { return std::make_unique<Ticks>(); };
   host.metrics.add(std::move(ticks));
-#ifdef PROBE_TAKEN_NAME
-  host.types.add({.name = "fear",
-                  .kind = NodeKind::Behavior,
-                  .doc = "a second fear",
-                  .make_behavior = [](const Params&) -> std::unique_ptr<Behavior> {
-                    return std::make_unique<Spin>(0.1);
-                  }});
-#endif
 }
-
-}  // namespace
-
-#ifndef PROBE_VERSION
-#define PROBE_VERSION "0.3.0"
-#endif
-
-#if defined(PROBE_NOT_A_PLUGIN)
-// Exports a function, but no description.
-extern "C" __attribute__((visibility("default"))) void* probe_not_a_plugin() {
-  return reinterpret_cast<void*>(&registerProbe);
-}
-#elif defined(PROBE_ABI) || defined(PROBE_BUILD_ID)
-#ifndef PROBE_ABI
-#define PROBE_ABI 1
-#endif
-#ifndef PROBE_BUILD_ID
-#define PROBE_BUILD_ID VEHICLES_PLUGIN_BUILD_ID
-#endif
-extern "C" __attribute__((visibility("default"), used))
-const vehicles_plugin_info_v1 vehicles_plugin_info = {PROBE_ABI, PROBE_BUILD_ID, "probe",
-                                                      PROBE_VERSION, registerProbe};
-#else
-VEHICLES_PLUGIN("probe", PROBE_VERSION, registerProbe)
-#endif
