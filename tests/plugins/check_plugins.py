@@ -29,6 +29,16 @@ def run(args, *, cwd=None):
     return subprocess.run([VEHICLES] + args, capture_output=True, text=True, cwd=cwd, timeout=120)
 
 
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def write_json(path, value):
+    with open(path, "w") as f:
+        json.dump(value, f)
+
+
 def lib(name):
     return os.path.join(PLUGINS, "lib" + name + ".so")
 
@@ -71,8 +81,7 @@ def check_types_everywhere():
     if jsonschema:
         # The committed schema's structure: one schema whose oneOf lists the document kinds.
         for name in ["probe_vehicle.json", "probe_world.json", "probe_robot.json"]:
-            with open(configs(name)) as f:
-                doc = json.load(f)
+            doc = read_json(configs(name))
             errors = list(jsonschema.Draft7Validator(schema).iter_errors(doc))
             check(not errors, f"the plug-in's schema accepts {name}",
                   "\n".join(e.message[:200] for e in errors[:3]))
@@ -109,8 +118,7 @@ def check_validate_run_sweep(tmp):
     out = os.path.join(tmp, "sweep")
     p = run(["--plugin", mine, "sweep", configs("probe_experiment.json"), "--out", out])
     check(p.returncode == 0, "sweep with the plug-in", p.stderr)
-    with open(os.path.join(out, "manifest.json")) as f:
-        manifest = json.load(f)
+    manifest = read_json(os.path.join(out, "manifest.json"))
     with open(mine, "rb") as f:
         digest = hashlib.sha256(f.read()).hexdigest()
     check(manifest.get("plugins") == [{"name": "probe", "version": "0.3.0",
@@ -155,12 +163,10 @@ def check_document_key(tmp):
     folder = os.path.join(tmp, "shared", "experiment")
     os.makedirs(folder)
     rel = os.path.relpath(lib("probe"), folder)
-    with open(configs("probe_vehicle.json")) as f:
-        vehicle = json.load(f)
+    vehicle = read_json(configs("probe_vehicle.json"))
     vehicle["plugins"] = [rel]
     doc = os.path.join(folder, "vehicle.json")
-    with open(doc, "w") as f:
-        json.dump(vehicle, f)
+    write_json(doc, vehicle)
     # Relative to the document, from any working directory.
     p = run(["validate", doc], cwd="/")
     check(p.returncode == 0 and ": ok" in p.stdout, "a document's plugins list (relative path)",
@@ -170,32 +176,27 @@ def check_document_key(tmp):
     check(p.returncode == 0, "the same library by --plugin and by the document", p.stderr)
 
     # A sensor kind from a document's plug-in, after a robot model was read without it.
-    with open(configs("probe_robot.json")) as f:
-        robot = json.load(f)
+    robot = read_json(configs("probe_robot.json"))
     robot["base"] = os.path.join(SOURCE, "configs", "robots", "epuck.json")
     robot["plugins"] = [rel]
     robot_doc = os.path.join(folder, "robot.json")
-    with open(robot_doc, "w") as f:
-        json.dump(robot, f)
+    write_json(robot_doc, robot)
     p = run(["validate", robot["base"], robot_doc])
     check(p.returncode == 0 and p.stdout.count(": ok") == 2 and "probe[1]" in p.stdout,
           "a sensor kind loaded by a later document", p.stdout + p.stderr)
 
     # In an inline vehicle of a scenario: relative to the scenario's file.
-    with open(configs("probe_world.json")) as f:
-        world = json.load(f)
+    world = read_json(configs("probe_world.json"))
     world["vehicle"] = dict(vehicle)
     world["robot"] = os.path.join(SOURCE, "configs", "robots", "epuck.json")
     world["vehicle"]["controller"]["arbiter"]["transitions"][1]["when"] = {"flag": "probe:seen"}
     scenario = os.path.join(folder, "world.json")
-    with open(scenario, "w") as f:
-        json.dump(world, f)
+    write_json(scenario, world)
     p = run(["validate", scenario], cwd="/")
     check(p.returncode == 0 and ": ok" in p.stdout, "an inline vehicle's plugins list",
           p.stdout + p.stderr)
     world["vehicle"]["plugins"] = ["libnone.so"]
-    with open(scenario, "w") as f:
-        json.dump(world, f)
+    write_json(scenario, world)
     p = run(["validate", scenario])
     check(p.returncode == 1 and "at /vehicle/plugins/0:" in p.stderr and
           os.path.join(folder, "libnone.so") in p.stderr, "an inline vehicle's bad plugins",
@@ -209,8 +210,7 @@ def check_document_key(tmp):
     ]
     for plugins, pointer, text in cases:
         vehicle["plugins"] = plugins
-        with open(doc, "w") as f:
-            json.dump(vehicle, f)
+        write_json(doc, vehicle)
         p = run(["validate", doc])
         check(p.returncode == 1 and f"at {pointer}:" in p.stderr and text in p.stderr,
               f"a document's bad plugins {plugins!r}", p.stderr)
@@ -257,15 +257,12 @@ def check_refusals(tmp):
     # document, the next document does not see its types.
     folder = os.path.join(tmp, "half")
     os.makedirs(folder)
-    with open(configs("probe_vehicle.json")) as f:
-        vehicle = json.load(f)
+    vehicle = read_json(configs("probe_vehicle.json"))
     first, second = os.path.join(folder, "a.json"), os.path.join(folder, "b.json")
     vehicle["plugins"] = [lib("probe_taken")]
-    with open(first, "w") as f:
-        json.dump(vehicle, f)
+    write_json(first, vehicle)
     del vehicle["plugins"]
-    with open(second, "w") as f:
-        json.dump(vehicle, f)
+    write_json(second, vehicle)
     p = run(["validate", first, second])
     check(p.returncode == 1 and 'behaviour "fear"' in p.stderr and
           'b.json: at /controller/behaviors/spin/type' in p.stderr and
