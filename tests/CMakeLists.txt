@@ -53,6 +53,7 @@ if(NOT VEHICLES_SANITIZE)
   add_subdirectory(browser)
   add_subdirectory(cluster)
   add_subdirectory(package)
+  add_subdirectory(plugin_example)
 endif()
 
 # The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
