@@ -16,6 +16,34 @@ option(VEHICLES_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(VEHICLES_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(VEHICLES_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, with VEHICLES_SANITIZE)" OFF)
 
+# The Python module (python/): built when pybind11 and Debian's Python 3 (its headers) are found,
+# except in the sanitizer build (an ASan runtime must be the first library of the process, which
+# python3 is not built with). Its extension links the framework's static libraries into a shared
+# object, so these are then compiled as position-independent code (see vehicles_module).
+set(vehicles_python_default OFF)
+if(NOT VEHICLES_SANITIZE)
+  # (Python3 first: pybind11 then uses it rather than its own search, which takes the first
+  # python3 on PATH)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python of the Python module")
+  find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND AND Python3_FOUND)
+    set(vehicles_python_default ON)
+  else()
+    message(STATUS "vehicles: the Python module is skipped (needs pybind11-dev and python3-dev)")
+  endif()
+endif()
+option(VEHICLES_BUILD_PYTHON "Build the Python module (python/; needs pybind11)"
+       ${vehicles_python_default})
+if(VEHICLES_BUILD_PYTHON AND VEHICLES_SANITIZE)
+  message(FATAL_ERROR "VEHICLES_BUILD_PYTHON: not with VEHICLES_SANITIZE (python3 has no ASan)")
+elseif(VEHICLES_BUILD_PYTHON AND NOT (pybind11_FOUND AND Python3_FOUND))
+  message(FATAL_ERROR "VEHICLES_BUILD_PYTHON needs pybind11-dev and python3-dev "
+                      "(${Python3_EXECUTABLE})")
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
@@ -67,6 +95,12 @@ function(vehicles_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vehicles_${name} PUBLIC ${ARGN}
                         PRIVATE $<BUILD_INTERFACE:vehicles_warnings> $<BUILD_INTERFACE:vehicles_fuzz_coverage>)
+  if(VEHICLES_BUILD_PYTHON)
+    # (for the Python extension, a shared object; no semantic interposition, so that calls
+    # between the framework's own functions are direct and inlined as in a -fPIE build)
+    set_target_properties(vehicles_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(vehicles_${name} PRIVATE -fno-semantic-interposition)
+  endif()
   install(TARGETS vehicles_${name} EXPORT vehiclesTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
@@ -139,6 +173,10 @@ if(VEHICLES_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# (after enable_testing: its pytest suite is a test)
+if(VEHICLES_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(VEHICLES_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
@@ -185,5 +223,12 @@ Schema of the documents.")
       "libc6 (>= 2.35), libfmt9 (>= 9.1.0+ds1), libgcc-s1 (>= 3.4), libstdc++6 (>= 12)")
   set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "cmake (>= 3.25), g++, libeigen3-dev (>= 3.3), \
 nlohmann-json3-dev (>= 3.10), libfmt-dev, libboost-dev (>= 1.74)")
+  if(VEHICLES_BUILD_PYTHON)
+    # (the Python module, for the python3 it was built for; pandas for its sweeps' tables)
+    math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
+    string(APPEND CPACK_DEBIAN_PACKAGE_RECOMMENDS ", python3 (>= ${Python3_VERSION_MAJOR}."
+           "${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${next_minor}), "
+           "python3-numpy, python3-pandas")
+  endif()
   include(CPack)
 endif()

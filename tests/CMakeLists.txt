@@ -67,6 +67,7 @@ if(CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/experiment/*.h ${PROJECT_SOURCE_DIR}/experiment/*.cpp
     ${PROJECT_SOURCE_DIR}/cli/*.h ${PROJECT_SOURCE_DIR}/cli/*.cpp
     ${PROJECT_SOURCE_DIR}/viewer/*.h ${PROJECT_SOURCE_DIR}/viewer/*.cpp
+    ${PROJECT_SOURCE_DIR}/python/*.h ${PROJECT_SOURCE_DIR}/python/*.cpp
     ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
     ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   add_test(NAME "format: clang-format" COMMAND ${CLANG_FORMAT} --dry-run -Werror ${formatted})

@@ -82,6 +82,30 @@ def check_command(opts, root, where):
     return vehicles
 
 
+def check_python(opts, root, where):
+    """The Python package of an installed tree ROOT, when the build made it (python/ in the
+    build folder): lib/python3/dist-packages/vehicles/, importable by Debian's python3 and
+    validating a shipped config of ROOT/share/vehicles."""
+    if not os.path.isdir(os.path.join(opts.build, "python", "vehicles")):
+        print("%s: no Python module in this build (VEHICLES_BUILD_PYTHON is off)" % where)
+        return
+    package = os.path.join(root, "lib", "python3", "dist-packages")
+    expect(os.path.isfile(os.path.join(package, "vehicles", "__init__.py")),
+           "%s: not installed: lib/python3/dist-packages/vehicles/__init__.py" % where)
+    one(os.path.join(package, "vehicles", "_vehicles*.so"), where + ": the extension")
+    config = os.path.join(root, "share", "vehicles", "configs", "mobbing", "world.json")
+    out = ran(["/usr/bin/python3", "-c", "import sys, vehicles; print(vehicles.__version__); "
+               "print(vehicles.__file__); print(vehicles.validate(sys.argv[1]))", config],
+              where + ": python3 -c 'import vehicles'", env=dict(os.environ, PYTHONPATH=package))
+    version, path, validated = out.splitlines()
+    expect(version == opts.version, "%s: vehicles.__version__ is %r" % (where, version))
+    expect(os.path.realpath(path).startswith(os.path.realpath(package)),
+           "%s: python3 imported vehicles from %s" % (where, path))
+    expect(validated.startswith(config + ": ok (scenario"),
+           "%s: vehicles.validate: %r" % (where, validated))
+    print("%s: the Python package imports and validates (%s)" % (where, validated))
+
+
 def check_install(opts):
     with tempfile.TemporaryDirectory(prefix="vehicles-install-") as prefix:
         install(opts, prefix)
@@ -111,6 +135,7 @@ def check_install(opts):
         print("installed %d files, %.1f MB, libraries in %s" % (len(files), size / 1e6,
                                                                os.path.relpath(libdir, prefix)))
         vehicles = check_command(opts, prefix, "installed")
+        check_python(opts, prefix, "installed")
         # Through a symbolic link (as in a folder on PATH), the data are still the prefix's.
         with tempfile.TemporaryDirectory(prefix="vehicles-link-") as elsewhere:
             link = os.path.join(elsewhere, "vehicles")
@@ -250,6 +275,7 @@ def check_deb(opts):
         tree = os.path.join(d, "extracted")
         ran(["dpkg-deb", "-x", deb, tree], "dpkg-deb -x")
         check_command(opts, os.path.join(tree, "usr"), "extracted .deb")
+        check_python(opts, os.path.join(tree, "usr"), "extracted .deb")
 
         # Depends is written out in CMakeLists.txt; where dpkg-dev is installed, it must name
         # the packages dpkg-shlibdeps finds for the command (their versions may differ).
