@@ -65,11 +65,14 @@ std::string validate(const std::string& path, const std::string& robot) {
   return path + ": ok (" + kind + ")";
 }
 
-// Every event of the steps since the last read (a world keeps only its last step's).
+// Every event of the steps since the last read (a world keeps only its last step's), while
+// keep is on (off by default: copying a busy radio's events costs a 1000-robot world a fifth of
+// its speed).
 struct EventCollector : sim::Observer {
+  bool keep = false;
   std::vector<sim::Event> events;
   void onStep(const sim::World& world) override {
-    events.insert(events.end(), world.events().begin(), world.events().end());
+    if (keep) events.insert(events.end(), world.events().begin(), world.events().end());
   }
 };
 
@@ -308,17 +311,32 @@ PYBIND11_MODULE(_vehicles, m) {
                                }
                                return out;
                              })
+      .def_property(
+          "keep_events", [](const PyWorld& w) { return w.collector.keep; },
+          [](PyWorld& w, bool keep) {
+            w.collector.keep = keep;
+            if (!keep) w.collector.events.clear();
+          },
+          "Whether events() gives every event since its last call (True) or the last step's "
+          "(False, the default: keeping them costs a busy world's speed).")
       .def(
           "events",
           [](PyWorld& w) {
             py::list out;
+            if (!w.collector.keep) {
+              for (const sim::Event& e : w.world.events()) {
+                out.append(toPython(sim::eventToJson(w.world, e)));
+              }
+              return out;
+            }
             for (const sim::Event& e : w.collector.events) {
               out.append(toPython(sim::eventToJson(w.world, e)));
             }
             w.collector.events.clear();
             return out;
           },
-          "The events of the steps since the last call, as the event log writes them.")
+          "The events, as the event log writes them, of the last step, or with keep_events of "
+          "every step since the last call.")
       .def(
           "robot",
           [](const PyWorld& w, int i) {

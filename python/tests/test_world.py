@@ -55,6 +55,7 @@ def test_the_same_run_as_the_command(cli, tmp_path):
     last = read_jsonl(trace)[-1]
     assert last["tick"] == K
     world = scenario.build()
+    world.keep_events = True
     collected = []
     for _ in range(4):
         world.step(K // 4)
@@ -71,3 +72,9 @@ def test_the_same_run_as_the_command(cli, tmp_path):
         assert world.robot(i)["x_m"] == robot["x_m"]
     assert collected == read_jsonl(events)
     assert world.events() == []
+    # without keep_events: the last step's
+    world.keep_events = False
+    world.step(1)
+    last_step = world.events()
+    assert all(e["tick"] == K + 1 for e in last_step)
+    assert world.events() == last_step
