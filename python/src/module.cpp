@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -86,6 +87,21 @@ std::unique_ptr<PyWorld> buildWorld(const sim::Scenario& scenario, std::optional
   sim::Scenario s = scenario;
   if (threads) s.world.threads = *threads;
   return std::make_unique<PyWorld>(sim::buildWorld(s, registry()));
+}
+
+// n steps with the GIL released, looking for signals (Ctrl-C) about 10 times a second: a
+// KeyboardInterrupt leaves the world between two steps.
+void stepWorld(PyWorld& w, std::uint64_t n) {
+  using Clock = std::chrono::steady_clock;
+  py::gil_scoped_release release;
+  auto last = Clock::now();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    w.world.step();
+    if ((k & 15) != 15 || Clock::now() - last < std::chrono::milliseconds(100)) continue;
+    last = Clock::now();
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
 }
 
 // A read-only (N, fields) view of doubles at one offset in every robot's state: robots are kept
@@ -275,12 +291,9 @@ PYBIND11_MODULE(_vehicles, m) {
   py::class_<PyWorld>(m, "World")
       .def(py::init(&buildWorld), py::arg("scenario"), py::arg("threads") = py::none())
       .def(
-          "step",
-          [](PyWorld& w, std::uint64_t n) {
-            py::gil_scoped_release release;
-            for (std::uint64_t k = 0; k < n; ++k) w.world.step();
-          },
-          py::arg("n") = 1, "n steps, with the GIL released.")
+          "step", [](PyWorld& w, std::uint64_t n) { stepWorld(w, n); }, py::arg("n") = 1,
+          "n steps, with the GIL released; Ctrl-C (KeyboardInterrupt) stops it between two "
+          "steps.")
       .def_property_readonly("time_s", [](const PyWorld& w) { return w.world.time_s(); })
       .def_property_readonly("tick", [](const PyWorld& w) { return w.world.tick(); })
       .def_property_readonly("dt_s", [](const PyWorld& w) { return w.world.def().dt_s; })

@@ -106,3 +106,36 @@ def test_cost_per_call(registered, tmp_path, capsys):
               "%.3f s vs %.3f s)" % (per_call * 1e6, robots, steps, seconds[registered],
                                      seconds["fear"]))
     assert per_call < 1e-3
+
+
+def test_a_sweep_with_a_python_behaviour(registered, tmp_path):
+    # the C++ fear and the Python one as a factor's levels: the same runs, on two jobs
+    world = world_with(tmp_path, "fear", robots=3)
+    path = str(tmp_path / "experiment.json")
+    with open(path, "w") as f:
+        json.dump({"scenario": world, "duration_s": 3.0, "worlds": {"count": 3, "seed": 1},
+                   "factors": [{"name": "fear", "pointer": "/vehicle/controller/behaviors/fear/type",
+                                "levels": ["fear", registered]}],
+                   "metrics": [{"type": "motion"}]}, f)
+    runs = vehicles.sweep(path, jobs=2, out=str(tmp_path / "out")).runs
+    assert len(runs) == 6
+    measures = [c for c in runs.columns if c not in ("run", "fear")]
+    by_level = {level: frame[measures].reset_index(drop=True)
+                for level, frame in runs.groupby("fear")}
+    assert by_level["fear"].equals(by_level[registered])
+
+
+def test_an_exception_in_a_python_behaviour_reaches_the_caller(tmp_path):
+    class Boom(vehicles.Behavior):
+        def step(self, percept):
+            if percept["tick"] == 3:
+                raise RuntimeError("boom at tick 3")
+            return (0.1, 0.1, 1.0)
+
+    if "py_boom" not in vehicles.registered_types():
+        vehicles.register_behavior("py_boom", Boom, params={
+            "sensor": {"type": "string", "default": "light"}, "gain": {"default": 1.0}})
+    world = vehicles.load_scenario(world_with(tmp_path, "py_boom")).build()
+    with pytest.raises(RuntimeError, match="boom at tick 3"):
+        world.step(10)
+    assert world.tick == 3

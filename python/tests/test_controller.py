@@ -42,3 +42,15 @@ def test_a_percept_without_the_group_is_a_percept_error():
     c = vehicles.Controller.from_file(config("vehicles", "fear_2a.json"))
     with pytest.raises(vehicles.PerceptError):
         c.step({"groups": {}})
+
+
+def test_one_behaviour_alone():
+    b = vehicles.behavior({"type": "fear", "gain": 3.0})
+    d = b.step({"groups": {"light": {"yaw_rad": YAWS, "values": stimulus(math.pi / 2, 0.5)}}})
+    c = vehicles.Controller.from_file(config("vehicles", "fear_2a.json"))
+    e = c.step({"groups": {"light": {"yaw_rad": YAWS, "values": stimulus(math.pi / 2, 0.5)}}})
+    assert (d["left"], d["right"], d["activation"]) == (e["left"], e["right"], e["activation"])
+    assert d["winner"] == "b"
+    with pytest.raises(vehicles.ConfigError) as caught:
+        vehicles.behavior({"type": "fear", "gain": 300})
+    assert caught.value.pointer == "/behaviors/b/gain"

@@ -57,3 +57,19 @@ def test_load_scenario_overrides():
 def test_schema_and_types():
     assert "fear" in vehicles.registered_types()
     assert isinstance(vehicles.schema(), dict)
+
+
+def test_warnings_are_user_warnings(tmp_path, cli):
+    with open(config("examples", "braitenberg_2a.json")) as f:
+        document = json.load(f)
+    document["dt_s"] = 2.0  # allowed, but far outside the typical range
+    document["robot"] = config("robots", "epuck.json")
+    document["vehicle"] = config("vehicles", "fear_2a.json")
+    path = str(tmp_path / "unusual.json")
+    with open(path, "w") as f:
+        json.dump(document, f)
+    with pytest.warns(UserWarning) as caught:
+        line = vehicles.validate(path)
+    done = cli("validate", path)
+    assert line + "\n" == done.stdout
+    assert "".join(str(w.message) + "\n" for w in caught) == done.stderr

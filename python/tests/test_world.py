@@ -78,3 +78,19 @@ def test_the_same_run_as_the_command(cli, tmp_path):
     last_step = world.events()
     assert all(e["tick"] == K + 1 for e in last_step)
     assert world.events() == last_step
+
+
+def test_keyboard_interrupt_stops_step_between_steps():
+    import os
+    import signal
+    import threading
+    world = vehicles.load_scenario(config("mobbing", "world.json")).build()
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        world.step(10**9)
+    timer.join()
+    assert 0 < world.tick < 10**9
+    tick = world.tick
+    world.step(1)
+    assert world.tick == tick + 1

@@ -26,8 +26,8 @@ from . import _vehicles
 
 __all__ = [
     "Behavior", "ConfigError", "Controller", "PerceptError", "Proposal", "Scenario", "SweepResult",
-    "World", "compare", "load_scenario", "register_behavior", "registered_types", "schema",
-    "sweep", "validate",
+    "World", "behavior", "compare", "load_scenario", "register_behavior", "registered_types",
+    "schema", "sweep", "validate",
 ]
 
 # What a Python behaviour's step may return (a plain (left, right, activation) tuple does too).
@@ -71,6 +71,13 @@ def register_behavior(name, cls, params=None, doc=""):
     """
     _vehicles._register_behavior(name, cls, dict(params or {}), doc or (cls.__doc__ or "").strip()
                                  .split("\n")[0])
+
+
+def behavior(node):
+    """A controller of one behaviour node ({"type": "fear", "gain": 3, ...}; a built-in or a
+    type registered from Python), to call the behaviour alone on percepts: its step(percept)
+    gives the behaviour's proposal as the decision (winner "b")."""
+    return Controller.from_json({"behaviors": {"b": dict(node)}, "arbiter": "b"})
 
 
 class SweepResult:
