@@ -3,7 +3,8 @@
 # PYTHONPATH=<build>/python imports it; `cmake --install` puts it where Debian's python3 looks
 # for packages under the prefix (/usr/lib/python3/dist-packages for the .deb).
 pybind11_add_module(_vehicles MODULE NO_EXTRAS src/module.cpp src/convert.cpp src/py_behavior.cpp
-                    src/sweep.cpp)
+                    src/sweep.cpp
+                    src/world_replay.cpp)
 target_link_libraries(_vehicles PRIVATE vehicles::experiment vehicles::viewer vehicles::builtins
                       vehicles_warnings)
 target_include_directories(_vehicles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bindings.h"
+#include "py_world.h"
 #include "vehicles/builtins.h"
 #include "vehicles/core/controller.h"
 #include "vehicles/core/errors.h"
@@ -65,23 +66,6 @@ std::string validate(const std::string& path, const std::string& robot) {
   }
   return path + ": ok (" + kind + ")";
 }
-
-// Every event of the steps since the last read (a world keeps only its last step's), while
-// keep is on (off by default: copying a busy radio's events costs a 1000-robot world a fifth of
-// its speed).
-struct EventCollector : sim::Observer {
-  bool keep = false;
-  std::vector<sim::Event> events;
-  void onStep(const sim::World& world) override {
-    if (keep) events.insert(events.end(), world.events().begin(), world.events().end());
-  }
-};
-
-struct PyWorld {
-  explicit PyWorld(sim::World w) : world(std::move(w)) { world.addObserver(&collector); }
-  sim::World world;
-  EventCollector collector;
-};
 
 std::unique_ptr<PyWorld> buildWorld(const sim::Scenario& scenario, std::optional<int> threads) {
   sim::Scenario s = scenario;
@@ -288,8 +272,8 @@ PYBIND11_MODULE(_vehicles, m) {
          std::optional<double> duration_s) { return sim::loadScenario(path, seed, duration_s); },
       py::arg("path"), py::arg("seed") = py::none(), py::arg("duration_s") = py::none());
 
-  py::class_<PyWorld>(m, "World")
-      .def(py::init(&buildWorld), py::arg("scenario"), py::arg("threads") = py::none())
+  py::class_<PyWorld> world(m, "World");
+  world.def(py::init(&buildWorld), py::arg("scenario"), py::arg("threads") = py::none())
       .def(
           "step", [](PyWorld& w, std::uint64_t n) { stepWorld(w, n); }, py::arg("n") = 1,
           "n steps, with the GIL released; Ctrl-C (KeyboardInterrupt) stops it between two "
@@ -386,6 +370,7 @@ PYBIND11_MODULE(_vehicles, m) {
       .def_property_readonly("sensor_groups", &Controller::sensorGroups)
       .def_property_readonly("node_names", &Controller::nodeNames);
 
+  bindReplay(world);
   bindBehaviors(m);
   bindSweeps(m);
 }
