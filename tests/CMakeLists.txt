@@ -54,6 +54,7 @@ if(NOT VEHICLES_SANITIZE)
   add_subdirectory(cluster)
   add_subdirectory(package)
   add_subdirectory(plugin_example)
+  add_subdirectory(python_example)
 endif()
 
 # The project's sources are clang-formatted (.clang-format: Google base, 100 columns).
