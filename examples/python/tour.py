@@ -30,7 +30,8 @@ import vehicles  # noqa: E402
 parser = argparse.ArgumentParser(description="A tour of the Python module vehicles.")
 parser.add_argument("--out", default=os.path.join("results", "python-tour"),
                     help="folder for the figures and the sweeps' outputs")
-parser.add_argument("--jobs", type=int, default=2, help="parallel runs in the sweeps (0: all cores)")
+parser.add_argument("--jobs", type=int, default=2,
+                    help="parallel runs in the sweeps (0: all cores)")
 parser.add_argument("--data", default=None,
                     help="the folder holding configs/ (default: this repository, else the "
                          "installed share/vehicles)")
