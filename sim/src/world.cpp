@@ -102,6 +102,17 @@ void World::Impl::rebuildRobotGrid() {
   gridded = robots.size();
 }
 
+void World::Impl::buildBoxes() {
+  // Boxes are static between edits: their grid has cells about the size of the largest box.
+  double cell = 0.1;
+  for (const Box& b : def.boxes) cell = std::max({cell, b.size_x_m, b.size_y_m});
+  box_grid.setup(def.width_m, def.height_m, cell, gridCells(def.boxes.size()));
+  box_grid.fill(def.boxes.size(), [&](std::size_t i, double& x0, double& y0, double& x1,
+                                      double& y1) { boxBounds(def.boxes[i], x0, y0, x1, y1); });
+  frames.clear();
+  for (const Box& b : def.boxes) frames.push_back(frameOf(b));
+}
+
 World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
   if (!(def.width_m > 0) || !(def.height_m > 0)) {
     throw std::invalid_argument("the arena needs a positive width and height");
@@ -109,16 +120,7 @@ World::World(WorldDef def) : impl_(std::make_unique<Impl>()) {
   if (!(def.dt_s > 0)) throw std::invalid_argument("dt_s must be positive");
   impl_->def = std::move(def);
   impl_->pool = std::make_unique<ThreadPool>(std::max(1, impl_->def.threads));
-  // Boxes are static: their grid is built once, with cells about the size of the largest box.
-  double cell = 0.1;
-  for (const Box& b : impl_->def.boxes) cell = std::max({cell, b.size_x_m, b.size_y_m});
-  impl_->box_grid.setup(impl_->def.width_m, impl_->def.height_m, cell,
-                        gridCells(impl_->def.boxes.size()));
-  impl_->box_grid.fill(impl_->def.boxes.size(),
-                       [&](std::size_t i, double& x0, double& y0, double& x1, double& y1) {
-                         boxBounds(impl_->def.boxes[i], x0, y0, x1, y1);
-                       });
-  for (const Box& b : impl_->def.boxes) impl_->frames.push_back(frameOf(b));
+  impl_->buildBoxes();
   impl_->buildLightIndex();
   impl_->robot_grid.setup(impl_->def.width_m, impl_->def.height_m, impl_->grid_cell_m,
                           gridCells(0));

@@ -159,6 +159,8 @@ struct World::Impl {
   std::size_t grid_robots = 0;  // the robot count robot_grid's cells were sized for
 
   void rebuildRobotGrid();
+  // box_grid and frames from def.boxes (the constructor, addBox).
+  void buildBoxes();
   // Calls f(j) for every robot j in the grid cells overlapping [x0, x1] x [y0, y1] (robots
   // may repeat), and for every robot added since the grid was last rebuilt: the query for
   // code that may run between addRobot and the next rebuild (the phases, which rebuild first,

@@ -163,6 +163,15 @@ class World {
   // the model lacks (or with another size).
   int addRobot(std::shared_ptr<const RobotModel> model, Pose pose, Controller controller);
 
+  // Changes between steps (world_edits.cpp). Each leaves the world as if it had been built
+  // that way; a change it refuses throws std::invalid_argument and changes nothing.
+  // A robot's pose: refused when it overlaps a wall, a box or another robot.
+  void setPose(int robot, Pose pose);
+  // A light's position.
+  void moveLight(std::size_t light, double x_m, double y_m, double z_m);
+  // A new box (its id is the box count before): refused outside the arena or on a robot.
+  std::size_t addBox(Box box);
+
   void step();  // all phases
   // The phases, for tests: deliver + sense, decide, then act (integrate, collide, notify).
   void sense();
