@@ -4,7 +4,7 @@
 # for packages under the prefix (/usr/lib/python3/dist-packages for the .deb).
 pybind11_add_module(_vehicles MODULE NO_EXTRAS src/module.cpp src/convert.cpp src/py_behavior.cpp
                     src/sweep.cpp
-                    src/world_replay.cpp)
+                    src/world_replay.cpp src/world_edits.cpp)
 target_link_libraries(_vehicles PRIVATE vehicles::experiment vehicles::viewer vehicles::builtins
                       vehicles_warnings)
 target_include_directories(_vehicles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

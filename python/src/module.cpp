@@ -371,6 +371,7 @@ PYBIND11_MODULE(_vehicles, m) {
       .def_property_readonly("node_names", &Controller::nodeNames);
 
   bindReplay(world);
+  bindEdits(world);
   bindBehaviors(m);
   bindSweeps(m);
 }

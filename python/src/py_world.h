@@ -34,5 +34,7 @@ struct PyWorld {
 
 // Adds record(), replay_html() and _repr_html_ (Jupyter shows the replay page inline).
 void bindReplay(pybind11::class_<PyWorld>& world);
+// Adds set_pose, move_light, add_box, lights and boxes.
+void bindEdits(pybind11::class_<PyWorld>& world);
 
 }  // namespace vehicles::python
