@@ -2,12 +2,13 @@
 # `vehicles run` bit for bit.
 import json
 import math
+import os
 
 import numpy as np
 import pytest
 
 import vehicles
-from conftest import config
+from conftest import SOURCE, config
 
 K = 200  # steps: 6.4 s of the mobbing world
 
@@ -94,3 +95,19 @@ def test_keyboard_interrupt_stops_step_between_steps():
     tick = world.tick
     world.step(1)
     assert world.tick == tick + 1
+
+
+def test_golden_hash_from_python():
+    """The C++ golden-hash check (tests/sim/test_kinematics.cpp) from Python: 10^4 steps of
+    tests/sim/data/golden.json on 1 and 2 threads give the committed FNV-1a of the poses."""
+    import struct
+
+    for threads in (1, 2):
+        scenario = vehicles.load_scenario(
+            os.path.join(SOURCE, "tests", "sim", "data", "golden.json"))
+        world = vehicles.World(scenario, threads=threads)
+        world.step(10000)
+        h = 0xcbf29ce484222325
+        for byte in struct.pack("<%dd" % world.poses.size, *world.poses.ravel()):
+            h = ((h ^ byte) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+        assert h == 0x945cbf426975e26e, (threads, hex(h))
