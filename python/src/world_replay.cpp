@@ -6,37 +6,13 @@
 #include <string>
 
 #include "py_world.h"
+#include "vehicles/core/xml.h"
 
 namespace vehicles::python {
 
 namespace {
 
 namespace py = pybind11;
-
-// Text as an HTML attribute's value.
-std::string escapeAttribute(const std::string& text) {
-  std::string out;
-  out.reserve(text.size() + text.size() / 8);
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string replayHtml(const PyWorld& w, const std::string& title) {
   if (!w.replay) {
@@ -73,7 +49,7 @@ void bindReplay(py::class_<PyWorld>& world) {
               w.world.robotCount(), w.world.tick(), w.world.time_s());
         }
         return "<iframe style=\"width: 100%; height: 640px; border: 0\" srcdoc=\"" +
-               escapeAttribute(replayHtml(w, "vehicles")) + "\"></iframe>";
+               escapeXml(replayHtml(w, "vehicles")) + "\"></iframe>";
       });
 }
 
