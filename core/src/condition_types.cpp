@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "vehicles/core/condition.h"
+#include "vehicles/core/document_plugins.h"
 
 namespace vehicles {
 
@@ -28,6 +29,12 @@ void ConditionTypes::add(ConditionType type) {
     throw std::logic_error("condition kind \"" + name + "\" is already registered");
   }
   if (!type.make) throw std::logic_error("condition kind \"" + name + "\" has no factory");
+  for (const ParamSpec& p : type.info.params) {
+    if (p.name == kPluginsKey) {
+      throw std::logic_error("condition kind \"" + name + "\" declares the reserved key \"" +
+                             p.name + "\"");
+    }
+  }
   if (type.info.params.empty() || type.info.params.front().name != name) {
     throw std::logic_error("condition kind \"" + name + "\": its first parameter must be named \"" +
                            name + "\" (the key that names the kind)");
@@ -45,7 +52,7 @@ void ActionTypes::add(ActionType type) {
   if (name.empty()) throw std::logic_error("an action kind needs a name");
   // The other keys of a transition, a rule and a state.
   static const std::vector<std::string> reserved = {"from", "to",      "when",
-                                                    "doc",  "arbiter", "while"};
+                                                    "doc",  "arbiter", "while", "plugins"};
   if (taken(actionKinds(), actionTypes(), *this, name) ||
       std::find(reserved.begin(), reserved.end(), name) != reserved.end()) {
     throw std::logic_error("action kind \"" + name + "\" is already a key of a transition or rule");

@@ -6,6 +6,7 @@
 
 #include "controller_spec.h"
 #include "vehicles/core/condition.h"
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/script.h"
 
@@ -66,7 +67,8 @@ void Registry::add(TypeInfo type) {
     throw std::logic_error("type \"" + type.name + "\" has no factory for its kind");
   }
   for (const auto& p : type.params) {
-    if (p.name == kTypeKey || p.name == kDocKey) {
+    // ("plugins" anywhere in a document is a list of plug-ins: document_plugins.h)
+    if (p.name == kTypeKey || p.name == kDocKey || p.name == kPluginsKey) {
       throw std::logic_error("type \"" + type.name + "\" declares the reserved key \"" + p.name +
                              "\"");
     }

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/errors.h"
 
 namespace vehicles::experiment {
@@ -356,6 +357,12 @@ void arbitrationPrepare(Json& node, const Json& scenario, const Registry& regist
 
 void MetricRegistry::add(MetricType type) {
   if (!type.make) throw std::logic_error("metric \"" + type.info.name + "\" has no factory");
+  for (const ParamSpec& p : type.info.params) {
+    if (p.name == kTypeKey || p.name == kDocKey || p.name == kPluginsKey) {
+      throw std::logic_error("metric \"" + type.info.name + "\" declares the reserved key \"" +
+                             p.name + "\"");
+    }
+  }
   const std::string name = type.info.name;
   if (!types_.emplace(name, std::move(type)).second) {
     throw std::logic_error("metric \"" + name + "\" registered twice");

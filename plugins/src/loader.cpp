@@ -175,10 +175,8 @@ const LoadedPlugin& loadPlugin(const std::string& given, Registry& registry) {
   }
   collect(names, "condition", conditions,
           [](const std::string& n) { return hasKind(conditionKinds(), n); });
-  collect(names, "action", actions, [](const std::string& n) {
-    return hasKind(actionKinds(), n) || n == "from" || n == "to" || n == "when" || n == "while" ||
-           n == "arbiter" || n == "doc";
-  });
+  // (a transition's own keys are refused by ActionTypes::add, during the registration)
+  collect(names, "action", actions, [](const std::string& n) { return hasKind(actionKinds(), n); });
   collect(names, "sensor", sensors,
           [](const std::string& n) { return sim::sensorTypes().find(n) != nullptr; });
   collect(names, "metric", metrics,

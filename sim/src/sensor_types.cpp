@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "vehicles/core/document_plugins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/sim/robot_model.h"
 #include "vehicles/sim/sensor_type.h"
@@ -18,7 +19,7 @@ void SensorTypes::add(SensorType type) {
   }
   for (const ParamSpec& p : type.params) {
     const auto& common = commonGroupKeys();
-    if (std::find(common.begin(), common.end(), p.name) != common.end()) {
+    if (std::find(common.begin(), common.end(), p.name) != common.end() || p.name == kPluginsKey) {
       throw std::logic_error("sensor type \"" + type.name + "\" declares parameter \"" + p.name +
                              "\", a key every sensor group has");
     }

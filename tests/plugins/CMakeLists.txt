@@ -12,7 +12,8 @@ set(variants
     probe_not_a_plugin "PROBE_NOT_A_PLUGIN"
     probe_taken "PROBE_TAKEN_NAME"
     probe_throws "PROBE_THROWS"
-    probe_empty "PROBE_EMPTY")
+    probe_empty "PROBE_EMPTY"
+    probe_reserved "PROBE_RESERVED")
 set(targets)
 while(variants)
   list(POP_FRONT variants name definition)

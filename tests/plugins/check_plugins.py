@@ -234,6 +234,8 @@ def check_refusals(tmp):
         (lib("probe_throws"), "failed while registering its types: the probe refuses",
          "fix the plug-in's registration"),
         (lib("probe_empty"), "registers no type", "add its types"),
+        (lib("probe_reserved"), 'failed while registering its types: type "probe_reserved" '
+         'declares the reserved key "plugins"', "fix the plug-in's registration"),
     ]
     # (built in the plain build only: the sanitizer build loads sanitizer-built plug-ins)
     if os.path.exists(lib("probe_sanitized")):

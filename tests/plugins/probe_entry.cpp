@@ -6,6 +6,7 @@
 //   PROBE_TAKEN_NAME     also registers a behaviour named "fear" (a built-in's name)
 //   PROBE_THROWS         throws from its registration
 //   PROBE_EMPTY          registers nothing
+//   PROBE_RESERVED       registers a behaviour with a parameter named "plugins"
 //   PROBE_VERSION="..."  its own version (default "0.3.0")
 #include <stdexcept>
 
@@ -29,6 +30,15 @@ void registerProbe(PluginHost& host) {
   (void)host;
 #else
   registerProbeTypes(host);
+#endif
+#ifdef PROBE_RESERVED
+  host.types.add({.name = "probe_reserved",
+                  .kind = NodeKind::Behavior,
+                  .doc = "a parameter named like a document's plug-in list",
+                  .params = {param::json("plugins", Json::array(), {}, "")},
+                  .make_behavior = [](const Params&) -> std::unique_ptr<Behavior> {
+                    return std::make_unique<Still>();
+                  }});
 #endif
 #ifdef PROBE_TAKEN_NAME
   host.types.add({.name = "fear",
