@@ -51,8 +51,8 @@ void ActionTypes::add(ActionType type) {
   const std::string& name = type.info.name;
   if (name.empty()) throw std::logic_error("an action kind needs a name");
   // The other keys of a transition, a rule and a state.
-  static const std::vector<std::string> reserved = {"from", "to",      "when",
-                                                    "doc",  "arbiter", "while", "plugins"};
+  static const std::vector<std::string> reserved = {"from",    "to",    "when",   "doc",
+                                                    "arbiter", "while", "plugins"};
   if (taken(actionKinds(), actionTypes(), *this, name) ||
       std::find(reserved.begin(), reserved.end(), name) != reserved.end()) {
     throw std::logic_error("action kind \"" + name + "\" is already a key of a transition or rule");
