@@ -8,6 +8,7 @@ pybind11_add_module(_vehicles MODULE NO_EXTRAS src/module.cpp src/convert.cpp sr
 target_link_libraries(_vehicles PRIVATE vehicles::experiment vehicles::viewer vehicles::builtins
                       vehicles_warnings)
 target_include_directories(_vehicles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(_vehicles PRIVATE VEHICLES_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/vehicles)
 set_target_properties(_vehicles PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 # The pure-Python files beside the extension, copied again whenever they change.

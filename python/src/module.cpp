@@ -228,6 +228,8 @@ PYBIND11_MODULE(_vehicles, m) {
   using namespace vehicles::python;
   m.doc() = "The vehicles framework (C++): documents, worlds, controllers, sweeps";
   m.attr("__version__") = VEHICLES_VERSION_STRING;
+  // The source tree the module was built from (data_dir() in the build tree).
+  m.attr("_source_dir") = VEHICLES_PYTHON_SOURCE_DIR;
 
   config_error_type = PyErr_NewException("vehicles.ConfigError", PyExc_ValueError, nullptr);
   percept_error_type = PyErr_NewException("vehicles.PerceptError", PyExc_ValueError, nullptr);

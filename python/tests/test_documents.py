@@ -1,5 +1,6 @@
 # Documents and their errors: validate, load_scenario and ConfigError, as the command line says.
 import json
+import os
 
 import pytest
 
@@ -73,3 +74,8 @@ def test_warnings_are_user_warnings(tmp_path, cli):
     done = cli("validate", path)
     assert line + "\n" == done.stdout
     assert "".join(str(w.message) + "\n" for w in caught) == done.stderr
+
+
+def test_data_dir_in_the_build_tree(source):
+    # (installed, it is PREFIX/share/vehicles: tests/package/check_package.py)
+    assert os.path.realpath(vehicles.data_dir()) == os.path.realpath(source)

@@ -61,6 +61,19 @@ class Behavior:
         return [sensor] if isinstance(sensor, str) else []
 
 
+def data_dir():
+    """The folder of the shipped data (its configs/, schema/ and examples/), as `vehicles
+    --data-dir` prints it: PREFIX/share/vehicles for the module installed in
+    PREFIX/lib/python3/dist-packages, else the source tree the module was built from."""
+    installed = _os.path.normpath(_os.path.join(_os.path.dirname(_os.path.abspath(__file__)),
+                                                "..", "..", "..", "..", "share", "vehicles"))
+    for folder in (installed, _vehicles._source_dir):
+        if _os.path.isfile(_os.path.join(folder, "configs", "robots", "epuck.json")):
+            return folder
+    raise FileNotFoundError("no shipped data in %s (the installed module's) or %s (the source "
+                            "tree it was built from)" % (installed, _vehicles._source_dir))
+
+
 def register_behavior(name, cls, params=None, doc=""):
     """Registers cls (a Behavior subclass, or any callable taking the params dict and returning
     an object with step) as the behaviour type `name`, usable from JSON next to the built-ins.

@@ -95,9 +95,12 @@ def check_python(opts, root, where):
     one(os.path.join(package, "vehicles", "_vehicles*.so"), where + ": the extension")
     config = os.path.join(root, "share", "vehicles", "configs", "mobbing", "world.json")
     out = ran(["/usr/bin/python3", "-c", "import sys, vehicles; print(vehicles.__version__); "
-               "print(vehicles.__file__); print(vehicles.validate(sys.argv[1]))", config],
+               "print(vehicles.__file__); print(vehicles.validate(sys.argv[1])); "
+               "print(vehicles.data_dir())", config],
               where + ": python3 -c 'import vehicles'", env=dict(os.environ, PYTHONPATH=package))
-    version, path, validated = out.splitlines()
+    version, path, validated, data = out.splitlines()
+    expect(os.path.realpath(data) == os.path.realpath(os.path.join(root, "share", "vehicles")),
+           "%s: vehicles.data_dir() is %s" % (where, data))
     expect(version == opts.version, "%s: vehicles.__version__ is %r" % (where, version))
     expect(os.path.realpath(path).startswith(os.path.realpath(package)),
            "%s: python3 imported vehicles from %s" % (where, path))
