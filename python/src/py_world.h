@@ -13,8 +13,8 @@
 namespace vehicles::python {
 
 // Every event of the steps since the last read (a world keeps only its last step's), while
-// keep is on (off by default: copying a busy radio's events costs a 1000-robot world a fifth of
-// its speed).
+// keep is on (off by default: copying a busy radio's events every step slows a large world
+// noticeably; docs/python.md).
 struct EventCollector : sim::Observer {
   bool keep = false;
   std::vector<sim::Event> events;
