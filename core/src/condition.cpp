@@ -5,6 +5,7 @@
 #include <limits>
 #include <string_view>
 
+#include "condition_builtins.h"
 #include "vehicles/core/errors.h"
 #include "vehicles/core/registry.h"
 
@@ -12,29 +13,36 @@ namespace vehicles {
 
 namespace {
 
-// The keys of each kind of condition, as conditionKinds declares them (the first names it);
-// built-in and added kinds.
-std::vector<std::vector<std::string>> conditionKeys() {
-  std::vector<std::vector<std::string>> out;
-  for (const TypeInfo& kind : conditionKinds()) {
-    std::vector<std::string> names;
-    for (const ParamSpec& p : kind.params) names.push_back(p.name);
-    out.push_back(std::move(names));
-  }
-  return out;
+// A kind's keys, as it declares them (the first names it).
+std::vector<std::string> keysOf(const TypeInfo& kind) {
+  std::vector<std::string> names;
+  for (const ParamSpec& p : kind.params) names.push_back(p.name);
+  return names;
+}
+
+// The built-in kinds' keys, found once.
+const std::vector<std::vector<std::string>>& builtinKeys() {
+  static const std::vector<std::vector<std::string>> keys = [] {
+    std::vector<std::vector<std::string>> out;
+    for (const TypeInfo& kind : builtinConditionKinds()) out.push_back(keysOf(kind));
+    return out;
+  }();
+  return keys;
 }
 
 std::vector<std::string> kindKeys(const std::string& kind) {
-  for (auto& keys : conditionKeys()) {
+  for (const auto& keys : builtinKeys()) {
     if (keys.front() == kind) return keys;
   }
+  if (const ConditionType* added = conditionTypes().find(kind)) return keysOf(added->info);
   throw std::logic_error("no condition kind \"" + kind + "\"");
 }
 
-// The key that names each kind.
+// The key that names each kind: the built-in ones, then the added ones.
 std::vector<std::string> discriminators() {
   std::vector<std::string> out;
-  for (const auto& keys : conditionKeys()) out.push_back(keys.front());
+  for (const auto& keys : builtinKeys()) out.push_back(keys.front());
+  for (const auto& [name, type] : conditionTypes().types()) out.push_back(name);
   return out;
 }
 

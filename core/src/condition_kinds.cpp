@@ -4,6 +4,7 @@
 // them.
 #include <limits>
 
+#include "condition_builtins.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/registry.h"
 
@@ -34,7 +35,7 @@ ParamSpec name(std::string key, std::string doc) {
 
 Json conditionRef() { return {{"$ref", "#/definitions/condition"}}; }
 
-std::vector<TypeInfo> builtinConditionKinds() {
+std::vector<TypeInfo> makeBuiltinConditionKinds() {
   const auto kind = [](std::string name, std::string doc, std::vector<ParamSpec> params) {
     return TypeInfo{.name = std::move(name), .doc = std::move(doc), .params = std::move(params)};
   };
@@ -73,7 +74,7 @@ std::vector<TypeInfo> builtinConditionKinds() {
   };
 }
 
-std::vector<TypeInfo> builtinActionKinds() {
+std::vector<TypeInfo> makeBuiltinActionKinds() {
   const Json text = {{"type", "string"}, {"minLength", 1}};
   const Json message = {
       {"anyOf",
@@ -100,6 +101,16 @@ std::vector<TypeInfo> builtinActionKinds() {
 }
 
 }  // namespace
+
+const std::vector<TypeInfo>& builtinConditionKinds() {
+  static const std::vector<TypeInfo> kinds = makeBuiltinConditionKinds();
+  return kinds;
+}
+
+const std::vector<TypeInfo>& builtinActionKinds() {
+  static const std::vector<TypeInfo> kinds = makeBuiltinActionKinds();
+  return kinds;
+}
 
 std::vector<TypeInfo> conditionKinds() {
   std::vector<TypeInfo> out = builtinConditionKinds();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "condition_builtins.h"
 #include "vehicles/core/condition.h"
 #include "vehicles/core/document_plugins.h"
 
@@ -10,14 +11,12 @@ namespace vehicles {
 
 namespace {
 
-// A built-in kind's name (kinds lists the built-in and the process's added ones), or one this
-// registry holds (the process's, or a plug-in's scratch registry).
+// A built-in kind's name, or one this registry holds (the process's, or a plug-in's scratch
+// registry).
 template <class Types>
-bool taken(const std::vector<TypeInfo>& kinds, const Types& process, const Types& self,
-           const std::string& name) {
-  const bool listed =
-      std::any_of(kinds.begin(), kinds.end(), [&](const TypeInfo& k) { return k.name == name; });
-  return self.find(name) || (listed && !process.find(name));
+bool taken(const std::vector<TypeInfo>& builtin, const Types& self, const std::string& name) {
+  return self.find(name) || std::any_of(builtin.begin(), builtin.end(),
+                                        [&](const TypeInfo& k) { return k.name == name; });
 }
 
 }  // namespace
@@ -25,7 +24,7 @@ bool taken(const std::vector<TypeInfo>& kinds, const Types& process, const Types
 void ConditionTypes::add(ConditionType type) {
   const std::string& name = type.info.name;
   if (name.empty()) throw std::logic_error("a condition kind needs a name");
-  if (taken(conditionKinds(), conditionTypes(), *this, name)) {
+  if (taken(builtinConditionKinds(), *this, name)) {
     throw std::logic_error("condition kind \"" + name + "\" is already registered");
   }
   if (!type.make) throw std::logic_error("condition kind \"" + name + "\" has no factory");
@@ -53,7 +52,7 @@ void ActionTypes::add(ActionType type) {
   // The other keys of a transition, a rule and a state.
   static const std::vector<std::string> reserved = {"from",    "to",    "when",   "doc",
                                                     "arbiter", "while", "plugins"};
-  if (taken(actionKinds(), actionTypes(), *this, name) ||
+  if (taken(builtinActionKinds(), *this, name) ||
       std::find(reserved.begin(), reserved.end(), name) != reserved.end()) {
     throw std::logic_error("action kind \"" + name + "\" is already a key of a transition or rule");
   }
