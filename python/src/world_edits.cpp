@@ -30,10 +30,7 @@ void bindEdits(py::class_<PyWorld>& world) {
       .def(
           "set_pose",
           [](PyWorld& w, int robot, double x_m, double y_m, double yaw_rad) {
-            refusedAsValueError([&] {
-              w.world.setPose(robot, {x_m, y_m, yaw_rad});
-              return 0;
-            });
+            refusedAsValueError([&] { w.world.setPose(robot, {x_m, y_m, yaw_rad}); });
           },
           py::arg("robot"), py::arg("x_m"), py::arg("y_m"), py::arg("yaw_rad"),
           "Moves a robot between steps; a pose on a wall, a box or another robot is a ValueError "
@@ -45,7 +42,6 @@ void bindEdits(py::class_<PyWorld>& world) {
               const auto& lights = w.world.def().lights;
               const double z = z_m ? *z_m : light < lights.size() ? lights[light].z_m : 0.0;
               w.world.moveLight(light, x_m, y_m, z);
-              return 0;
             });
           },
           py::arg("light"), py::arg("x_m"), py::arg("y_m"), py::arg("z_m") = py::none(),
