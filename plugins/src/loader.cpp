@@ -192,6 +192,15 @@ const LoadedPlugin& loadPlugin(const std::string& given, Registry& registry) {
                  "add its types to the PluginHost in its registration function");
   }
 
+  // (before anything is merged: a file that cannot be hashed registers nothing either)
+  std::string sha256;
+  try {
+    sha256 = fileSha256(path);
+  } catch (const std::exception& e) {
+    throw refuse(std::string("cannot be hashed for the manifests: ") + e.what(),
+                 "make the file readable");
+  }
+
   for (const auto& [name, type] : types.types()) registry.add(type);
   for (const auto& [name, type] : conditions.types()) conditionTypes().add(type);
   for (const auto& [name, type] : actions.types()) actionTypes().add(type);
@@ -202,11 +211,8 @@ const LoadedPlugin& loadPlugin(const std::string& given, Registry& registry) {
   }
   closer.handle = nullptr;  // loaded for the rest of the process: the registries hold its code
 
-  LoadedPlugin record{.path = path,
-                      .name = info->name,
-                      .version = info->version,
-                      .sha256 = fileSha256(path),
-                      .types = {}};
+  LoadedPlugin record{
+      .path = path, .name = info->name, .version = info->version, .sha256 = sha256, .types = {}};
   for (const auto& [kind, name] : names.all) {
     record.types.push_back(kind + " " + name);
     origins()[{kind, name}] = loaded().size();
